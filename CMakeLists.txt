@@ -1,0 +1,85 @@
+cmake_minimum_required(VERSION 3.22)
+project(skinspace VERSION 0.1.0 LANGUAGES CXX)
+
+# One library per stage (src/<stage>), thin tools, tests that mirror src/.
+# Each stage is its own static library so a stage's tests link only what they use.
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(SKINSPACE_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(SKINSPACE_BUILD_BENCH "Build the Google Benchmark tools" ON)
+
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OCIO REQUIRED IMPORTED_TARGET OpenColorIO)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(HDF5 REQUIRED COMPONENTS CXX)
+find_package(CLI11 CONFIG REQUIRED)
+find_package(tomlplusplus CONFIG QUIET)
+find_package(Threads REQUIRED)
+
+add_compile_options(-Wall -Wextra)
+
+# Where the shipped config/ and lut/ live; the CLI falls back to these when no path is given
+# (overridable at run time with SKINSPACE_ROOT).
+set(SKINSPACE_ROOT_DIR "${CMAKE_CURRENT_SOURCE_DIR}")
+
+execute_process(COMMAND git describe --always --dirty --tags
+                WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
+                OUTPUT_VARIABLE SKINSPACE_GIT_VERSION OUTPUT_STRIP_TRAILING_WHITESPACE
+                ERROR_QUIET)
+if(NOT SKINSPACE_GIT_VERSION)
+  set(SKINSPACE_GIT_VERSION "unknown")
+endif()
+
+function(skinspace_stage name)
+  cmake_parse_arguments(ARG "" "" "DEPS" ${ARGN})
+  file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/${name}/*.cpp)
+  # An always-present stub keeps a stage without sources yet (mid-development) buildable.
+  set(stub ${CMAKE_CURRENT_BINARY_DIR}/stage_${name}.cpp)
+  if(NOT EXISTS ${stub})
+    file(WRITE ${stub} "// generated: keeps the stage library non-empty\n")
+  endif()
+  add_library(skinspace_${name} STATIC ${srcs} ${stub})
+  target_include_directories(skinspace_${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  target_link_libraries(skinspace_${name} PUBLIC ${ARG_DEPS})
+endfunction()
+
+skinspace_stage(core DEPS Threads::Threads)
+target_compile_definitions(skinspace_core PUBLIC
+  SKINSPACE_ROOT_DIR="${SKINSPACE_ROOT_DIR}"
+  SKINSPACE_VERSION="${PROJECT_VERSION}+${SKINSPACE_GIT_VERSION}")
+skinspace_stage(config DEPS skinspace_core)
+if(TARGET tomlplusplus::tomlplusplus)
+  target_link_libraries(skinspace_config PUBLIC tomlplusplus::tomlplusplus)
+endif()
+skinspace_stage(physics DEPS skinspace_config)
+skinspace_stage(color DEPS skinspace_core PkgConfig::OCIO Eigen3::Eigen)
+skinspace_stage(mc DEPS skinspace_core OpenMP::OpenMP_CXX)
+skinspace_stage(table DEPS skinspace_physics skinspace_color skinspace_mc
+                Eigen3::Eigen OpenMP::OpenMP_CXX ${HDF5_CXX_LIBRARIES})
+target_include_directories(skinspace_table PUBLIC ${HDF5_INCLUDE_DIRS})
+
+add_library(skinspace INTERFACE)
+target_link_libraries(skinspace INTERFACE skinspace_table)
+
+file(GLOB cli_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tools/skinspace/*.cpp)
+add_executable(skinspace_cli ${cli_srcs})
+set_target_properties(skinspace_cli PROPERTIES OUTPUT_NAME skinspace)
+target_link_libraries(skinspace_cli PRIVATE skinspace CLI11::CLI11)
+
+if(SKINSPACE_BUILD_BENCH)
+  find_package(benchmark QUIET)
+  add_subdirectory(tools/bench)
+endif()
+
+if(SKINSPACE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,38 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One fast test executable per stage (tests/<stage>/*_test.cpp) and one slow one
+# (*_slowtest.cpp, ctest label "slow"). The default suite is `ctest -LE slow`.
+set(SKINSPACE_TEST_ENV
+  "SKINSPACE_ROOT=${CMAKE_SOURCE_DIR}"
+  "SKINSPACE_CLI=$<TARGET_FILE:skinspace_cli>")
+
+function(skinspace_tests stage lib)
+  file(GLOB fast CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${stage}/*_test.cpp)
+  if(fast)
+    add_executable(test_${stage} ${fast})
+    target_link_libraries(test_${stage} PRIVATE ${lib} GTest::gtest GTest::gtest_main)
+    target_include_directories(test_${stage} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+    gtest_discover_tests(test_${stage} PROPERTIES ENVIRONMENT "${SKINSPACE_TEST_ENV}"
+                         DISCOVERY_TIMEOUT 60)
+  endif()
+  file(GLOB slow CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${stage}/*_slowtest.cpp)
+  if(slow)
+    add_executable(slowtest_${stage} ${slow})
+    target_link_libraries(slowtest_${stage} PRIVATE ${lib} GTest::gtest GTest::gtest_main)
+    target_include_directories(slowtest_${stage} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+    gtest_discover_tests(slowtest_${stage} PROPERTIES ENVIRONMENT "${SKINSPACE_TEST_ENV}"
+                         LABELS slow DISCOVERY_TIMEOUT 60)
+  endif()
+endfunction()
+
+skinspace_tests(core skinspace_core)
+skinspace_tests(config skinspace_config)
+skinspace_tests(physics skinspace_physics)
+skinspace_tests(color skinspace_color)
+skinspace_tests(mc skinspace_mc)
+skinspace_tests(table skinspace_table)
+skinspace_tests(cli skinspace_table)
+if(TARGET test_cli)
+  add_dependencies(test_cli skinspace_cli)
+endif()

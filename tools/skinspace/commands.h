@@ -1,0 +1,15 @@
+#pragma once
+// Each subcommand lives in its own cmd_<name>.cpp and registers itself on the app.
+// Handlers throw on error; main() prints "skinspace: error: ..." and exits non-zero.
+#include <CLI/CLI.hpp>
+
+namespace skinspace::cli {
+
+void add_color_command(CLI::App& app);
+void add_absorption_command(CLI::App& app);
+void add_simulate_command(CLI::App& app);
+void add_bake_command(CLI::App& app);
+void add_merge_command(CLI::App& app);
+void add_info_command(CLI::App& app);
+
+}  // namespace skinspace::cli

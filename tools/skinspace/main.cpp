@@ -1,0 +1,30 @@
+// skinspace: biophysical skin parameters <-> RGB albedo <-> spectral reflectance.
+// Thin front end: parse, call the library, report. Library code throws; only this exits.
+#include <cstdio>
+#include <exception>
+
+#include "commands.h"
+#include "core/paths.h"
+
+int main(int argc, char** argv) {
+    CLI::App app{"skinspace: a biophysical space of skin tones (spectra 380-1000 nm, "
+                 "RGB albedo, parameter maps)"};
+    app.require_subcommand(1);
+    app.set_version_flag("--version", skinspace::version_string());
+    skinspace::cli::add_color_command(app);
+    skinspace::cli::add_absorption_command(app);
+    skinspace::cli::add_simulate_command(app);
+    skinspace::cli::add_bake_command(app);
+    skinspace::cli::add_merge_command(app);
+    skinspace::cli::add_info_command(app);
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        return app.exit(e);
+    } catch (const std::exception& e) {
+        std::fflush(stdout);
+        std::fprintf(stderr, "skinspace: error: %s\n", e.what());
+        return 1;
+    }
+    return 0;
+}
