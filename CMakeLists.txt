@@ -65,6 +65,8 @@ skinspace_stage(mc DEPS skinspace_core OpenMP::OpenMP_CXX)
 skinspace_stage(table DEPS skinspace_physics skinspace_color skinspace_mc
                 Eigen3::Eigen OpenMP::OpenMP_CXX ${HDF5_CXX_LIBRARIES})
 target_include_directories(skinspace_table PUBLIC ${HDF5_INCLUDE_DIRS})
+# Single-threaded Eigen in the table stage: bitwise results independent of thread count.
+target_compile_definitions(skinspace_table PRIVATE EIGEN_DONT_PARALLELIZE)
 
 add_library(skinspace INTERFACE)
 target_link_libraries(skinspace INTERFACE skinspace_table)

@@ -1,6 +1,27 @@
-// Placeholder until the info command lands.
+// skinspace info: what a table holds and whether it is intact.
+#include <cstdio>
+
 #include "commands.h"
+#include "core/paths.h"
+#include "table/table_info.h"
 
 namespace skinspace::cli {
-void add_info_command(CLI::App& app) { app.add_subcommand("info", "(not yet implemented)"); }
+
+void add_info_command(CLI::App& app) {
+    auto* cmd = app.add_subcommand("info", "Show a table's grid, ranges, wavelengths, walks, provenance and checksum status");
+    struct Opts {
+        std::string table;
+        bool json = false;
+    };
+    auto o = std::make_shared<Opts>();
+    cmd->add_option("table", o->table, "table file (default lut/default.h5)");
+    cmd->add_flag("--json", o->json, "machine-readable JSON on stdout");
+    cmd->callback([o]() {
+        std::string path = o->table.empty() ? default_table_path() : o->table;
+        TableInfo info = inspect_table(path);
+        std::fputs((o->json ? table_info_json(info) : table_info_text(info)).c_str(), stdout);
+        if (!info.intact) throw std::runtime_error(info.problem);
+    });
+}
+
 }  // namespace skinspace::cli

@@ -9,7 +9,7 @@ void add_color_command(CLI::App& app);
 void add_absorption_command(CLI::App& app);
 void add_simulate_command(CLI::App& app);
 void add_bake_command(CLI::App& app);
-void add_merge_command(CLI::App& app);
+void add_merge_command(CLI::App& app);  // in cmd_bake.cpp
 void add_info_command(CLI::App& app);
 
 }  // namespace skinspace::cli

@@ -1,0 +1,13 @@
+#include "core/checksum.h"
+
+#include <cstdio>
+
+namespace skinspace {
+
+std::string hex64(uint64_t v) {
+    char buf[17];
+    std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
+    return buf;
+}
+
+}  // namespace skinspace

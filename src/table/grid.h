@@ -1,0 +1,48 @@
+#pragma once
+// The 5-D parameter grid of a table: one axis per parameter, nodes uniformly spaced in a
+// warped coordinate u = warp(value) (MODEL.md "table axis (warp)").
+//
+// Node order is row-major in the axis order melanin, eumelanin_ratio, blood, oxygenation,
+// thickness_um (thickness fastest). The bake relies on this: the epidermal pair (melanin,
+// eumelanin_ratio) and the dermal pair (blood, oxygenation) each form one contiguous index.
+// Immutable value type; safe to share across threads.
+#include <array>
+#include <string>
+#include <vector>
+
+namespace skinspace {
+
+enum class Warp { Linear, Sqrt, Cbrt, QuarticRoot };
+
+// "linear" | "sqrt" | "cbrt" | "quartic_root"; throws std::invalid_argument listing them.
+Warp parse_warp(const std::string& name);
+const char* warp_name(Warp w);
+double warp_forward(Warp w, double value);  // value -> u
+double warp_inverse(Warp w, double u);      // u -> value
+
+struct Axis {
+    std::string name;      // parameter name, e.g. "melanin"
+    Warp warp = Warp::Linear;
+    double min = 0, max = 1;
+    int nodes = 2;
+    std::vector<double> values() const;  // node values (unwarped), min and max included
+    double u_min() const { return warp_forward(warp, min); }
+    double u_max() const { return warp_forward(warp, max); }
+};
+
+constexpr int kParamCount = 5;
+extern const std::array<const char*, kParamCount> kParamNames;
+
+struct Grid {
+    std::array<Axis, kParamCount> axes;
+    size_t node_count() const;
+    size_t epidermal_count() const { return size_t(axes[0].nodes) * axes[1].nodes; }
+    size_t dermal_count() const { return size_t(axes[2].nodes) * axes[3].nodes; }
+    size_t thickness_count() const { return size_t(axes[4].nodes); }
+    // Flat node index from the epidermal index (melanin-major), dermal index and thickness index.
+    size_t node(size_t epi, size_t derm, size_t k) const {
+        return (epi * dermal_count() + derm) * thickness_count() + k;
+    }
+};
+
+}  // namespace skinspace

@@ -1,0 +1,108 @@
+#include "table/table_info.h"
+
+#include <algorithm>
+#include <filesystem>
+#include <sstream>
+
+#include "table/table_io.h"
+
+namespace skinspace {
+namespace {
+
+std::string json_escape(const std::string& s) {
+    std::string o;
+    for (char c : s) {
+        switch (c) {
+            case '"': o += "\\\""; break;
+            case '\\': o += "\\\\"; break;
+            case '\n': o += "\\n"; break;
+            case '\t': o += "\\t"; break;
+            default:
+                if (static_cast<unsigned char>(c) < 0x20) {
+                    char buf[8];
+                    std::snprintf(buf, sizeof buf, "\\u%04x", c);
+                    o += buf;
+                } else {
+                    o += c;
+                }
+        }
+    }
+    return o;
+}
+
+}  // namespace
+
+TableInfo inspect_table(const std::string& path) {
+    TableInfo info;
+    info.path = path;
+    std::error_code ec;
+    info.file_bytes = std::filesystem::file_size(path, ec);
+    try {
+        info.table = read_table(path);
+        info.intact = true;
+        std::vector<float> se = info.table.spectra_stderr;
+        if (!se.empty()) {
+            std::nth_element(se.begin(), se.begin() + long(se.size() / 2), se.end());
+            info.stderr_median = se[se.size() / 2];
+            info.stderr_max = *std::max_element(se.begin(), se.end());
+        }
+    } catch (const std::exception& e) {
+        info.problem = e.what();
+    }
+    return info;
+}
+
+std::string table_info_text(const TableInfo& i) {
+    std::ostringstream o;
+    o << "table: " << i.path << " (" << i.file_bytes << " bytes)\n";
+    if (!i.intact) {
+        o << "checksums: FAILED: " << i.problem << "\n";
+        return o.str();
+    }
+    const SkinTable& t = i.table;
+    o << "checksums: ok (every dataset and the attributes)\n";
+    o << "nodes: " << t.nodes() << "\n";
+    for (const Axis& a : t.grid.axes)
+        o << "  " << a.name << ": " << a.nodes << " nodes, " << a.min << " - " << a.max << ", uniform in "
+          << warp_name(a.warp) << "\n";
+    o << "wavelengths: " << t.wavelengths() << " (" << t.wavelengths_nm.front() << " - " << t.wavelengths_nm.back()
+      << " nm)\n";
+    o << "spectra: " << (t.pca_components ? std::to_string(t.pca_components) + " principal components of ln R" : "full, float32")
+      << "\n";
+    o << "standard error of R: median " << i.stderr_median << ", max " << i.stderr_max << "\n";
+    const TableProvenance& p = t.provenance;
+    o << "walks per wavelength: " << p.walks_per_wavelength << "\nseed: " << p.seed << "\nexit boundary: " << p.boundary
+      << "\ncode version: " << p.code_version << "\ncreated: " << p.created_utc << "\nMonte Carlo wall time: "
+      << p.wall_time_s << " s\nbias: " << p.bias_bound << "\n";
+    return o.str();
+}
+
+std::string table_info_json(const TableInfo& i) {
+    std::ostringstream o;
+    o.precision(10);
+    o << "{\n  \"path\": \"" << json_escape(i.path) << "\",\n  \"file_bytes\": " << i.file_bytes
+      << ",\n  \"intact\": " << (i.intact ? "true" : "false") << ",\n  \"problem\": \"" << json_escape(i.problem) << "\"";
+    if (i.intact) {
+        const SkinTable& t = i.table;
+        const TableProvenance& p = t.provenance;
+        o << ",\n  \"nodes\": " << t.nodes() << ",\n  \"axes\": [";
+        for (size_t k = 0; k < t.grid.axes.size(); ++k) {
+            const Axis& a = t.grid.axes[k];
+            o << (k ? ", " : "") << "{\"name\": \"" << a.name << "\", \"nodes\": " << a.nodes << ", \"min\": " << a.min
+              << ", \"max\": " << a.max << ", \"warp\": \"" << warp_name(a.warp) << "\"}";
+        }
+        o << "],\n  \"wavelengths_nm\": {\"count\": " << t.wavelengths() << ", \"first\": " << t.wavelengths_nm.front()
+          << ", \"last\": " << t.wavelengths_nm.back() << "},\n  \"pca_components\": " << t.pca_components
+          << ",\n  \"stderr_median\": " << i.stderr_median << ",\n  \"stderr_max\": " << i.stderr_max
+          << ",\n  \"walks_per_wavelength\": " << p.walks_per_wavelength << ",\n  \"seed\": " << p.seed
+          << ",\n  \"boundary\": \"" << p.boundary << "\",\n  \"code_version\": \"" << json_escape(p.code_version)
+          << "\",\n  \"created_utc\": \"" << p.created_utc << "\",\n  \"wall_time_s\": " << p.wall_time_s
+          << ",\n  \"walks_capped\": " << p.walks_capped << ",\n  \"bias_bound\": \"" << json_escape(p.bias_bound)
+          << "\",\n  \"model_toml\": \"" << json_escape(p.model_toml) << "\",\n  \"bake_toml\": \""
+          << json_escape(p.bake_toml) << "\"";
+    }
+    o << "\n}\n";
+    return o.str();
+}
+
+}  // namespace skinspace

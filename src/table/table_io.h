@@ -1,0 +1,38 @@
+#pragma once
+// The table file: self-describing HDF5 (readable with h5py / MATLAB), layout in lut/README.md.
+//
+// Integrity: every dataset carries an FNV-1a 64 checksum attribute of its bytes, and the root
+// carries one over all provenance attributes. read_table verifies each and throws
+// std::runtime_error naming the file and the dataset (or "attributes") that fails, so a
+// bit-flipped or truncated file is refused with a clear message, never read as numbers.
+// Format: root attribute format = "skinspace-table", format_version = kTableFormatVersion; a
+// mismatch is refused with the versions and what to do (re-bake or upgrade).
+//
+// Writes are atomic (temporary file + rename). Not thread-safe: HDF5 is serialised here
+// (one table I/O at a time per process).
+#include <string>
+
+#include "table/skin_table.h"
+
+namespace skinspace {
+
+constexpr int kTableFormatVersion = 1;
+
+// Standard errors are stored as 8-bit log codes: 0 = exactly 0, else
+// se = 10^(kStderrLog10Min + (code - 1) * kStderrLog10Step): 1e-8 .. 1 in steps of 7.5 %.
+constexpr double kStderrLog10Min = -8.0;
+constexpr double kStderrLog10Step = 8.0 / 254.0;
+uint8_t encode_stderr(float se);
+float decode_stderr(uint8_t code);
+
+void write_table(const SkinTable& table, const std::string& path);
+
+struct TableReadOptions {
+    bool load_stderr = true;  // the maps never need it; skipping saves time and memory
+};
+SkinTable read_table(const std::string& path, const TableReadOptions& options = {});
+
+// Verifies every checksum without keeping the data; returns "" when intact, else the problem.
+std::string verify_table(const std::string& path);
+
+}  // namespace skinspace
