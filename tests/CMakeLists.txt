@@ -3,9 +3,6 @@ include(GoogleTest)
 
 # One fast test executable per stage (tests/<stage>/*_test.cpp) and one slow one
 # (*_slowtest.cpp, ctest label "slow"). The default suite is `ctest -LE slow`.
-set(SKINSPACE_TEST_ENV
-  "SKINSPACE_ROOT=${CMAKE_SOURCE_DIR}"
-  "SKINSPACE_CLI=$<TARGET_FILE:skinspace_cli>")
 
 function(skinspace_tests stage lib)
   file(GLOB fast CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${stage}/*_test.cpp)
@@ -13,16 +10,18 @@ function(skinspace_tests stage lib)
     add_executable(test_${stage} ${fast})
     target_link_libraries(test_${stage} PRIVATE ${lib} GTest::gtest GTest::gtest_main)
     target_include_directories(test_${stage} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-    gtest_discover_tests(test_${stage} PROPERTIES ENVIRONMENT "${SKINSPACE_TEST_ENV}"
-                         DISCOVERY_TIMEOUT 60)
+    # Tests find the CLI through this (or $SKINSPACE_CLI), the shipped files through
+    # SKINSPACE_ROOT_DIR (or $SKINSPACE_ROOT).
+    target_compile_definitions(test_${stage} PRIVATE SKINSPACE_CLI_PATH="$<TARGET_FILE:skinspace_cli>")
+    gtest_discover_tests(test_${stage} DISCOVERY_TIMEOUT 60)
   endif()
   file(GLOB slow CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${stage}/*_slowtest.cpp)
   if(slow)
     add_executable(slowtest_${stage} ${slow})
     target_link_libraries(slowtest_${stage} PRIVATE ${lib} GTest::gtest GTest::gtest_main)
     target_include_directories(slowtest_${stage} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-    gtest_discover_tests(slowtest_${stage} PROPERTIES ENVIRONMENT "${SKINSPACE_TEST_ENV}"
-                         LABELS slow DISCOVERY_TIMEOUT 60)
+    target_compile_definitions(slowtest_${stage} PRIVATE SKINSPACE_CLI_PATH="$<TARGET_FILE:skinspace_cli>")
+    gtest_discover_tests(slowtest_${stage} PROPERTIES LABELS slow DISCOVERY_TIMEOUT 60)
   endif()
 endfunction()
 
