@@ -1,91 +1,16 @@
-// Reference values for both estimators (src/mc/analog.h, src/mc/white.h), slow version:
-// 1e6 walks per case and estimator, within 3 standard errors plus the reference accuracy.
-//
-// (a)-(c): adding-doubling values for a walk launched just inside the surface with a cosine
-// law, Fresnel exit n = 1.4 -> 1 (no entry loss); good to ~2e-4.
-// (d): matched slab, albedo 0.9, optical thickness 2, g 0.75, normal incidence; van de Hulst,
-// "Multiple Light Scattering" (1980), Table 35 / also MCML's validation (Wang et al. 1995):
-// R_d 0.09739, T_t 0.66096 (T_t includes the unscattered part exp(-2) = 0.1353).
-#include <gtest/gtest.h>
+// Reference values, slow version: 1e6 walks per case and estimator, within 3 standard errors
+// plus the reference's accuracy (added linearly); at 1e6 walks sigma ~ 3e-4, so this resolves
+// a bias of ~1e-3.
+#include "reference_cases.h"
 
-#include <cmath>
-
-#include "mc/analog.h"
-#include "mc/white.h"
-
-namespace skinspace::mc {
+namespace skinspace::mc::reference {
 namespace {
 
-// Within 3 standard errors plus the reference's own accuracy (added linearly, the brief's
-// "3 sigma + 2e-4"); at 1e6 walks sigma ~ 5e-4, so this resolves a bias of ~1.5e-3.
 constexpr double k_sigma = 3.0;
-constexpr double k_reference_accuracy = 2e-4;
 constexpr uint64_t k_walks = 1'000'000;
 
-struct Case {
-    const char* name;
-    Medium medium;
-    double epi_thickness_cm, mu_a_epi, mu_a_derm;
-    double R, T;  // T < 0: not a slab
-};
-
-Medium skin_like(double mu_s, double g) {
-    Medium m;
-    m.mu_s_per_cm = mu_s;
-    m.g = g;
-    m.n_inside = 1.4;
-    m.boundary = Boundary::Fresnel;
-    return m;
-}
-
-Medium vdh_slab() {
-    Medium m;
-    m.mu_s_per_cm = 9.0;
-    m.g = 0.75;
-    m.n_inside = 1.0;
-    m.boundary = Boundary::IndexMatched;
-    m.launch = Launch::Normal;
-    m.slab_thickness_cm = 0.2;
-    return m;
-}
-
-const Case k_cases[] = {
-    {"a_semi_infinite_g09", skin_like(100, 0.9), 0.0, 1.0, 1.0, 0.29663, -1},
-    {"b_semi_infinite_g075", skin_like(100, 0.75), 0.0, 0.1, 0.1, 0.755841, -1},
-    {"c_two_layer", skin_like(150, 0.77), 0.01, 20.0, 0.5, 0.230740, -1},
-    {"d_van_de_hulst_slab", vdh_slab(), 0.0, 1.0, 1.0, 0.09739, 0.66096},
-};
-
-void expect_matches(const Case& c, const Estimate& e, const char* estimator) {
-    EXPECT_NEAR(e.R, c.R, k_sigma * e.R_stderr + k_reference_accuracy)
-        << c.name << " " << estimator << ": R = " << e.R << " +- " << e.R_stderr;
-    if (c.T >= 0) {
-        EXPECT_NEAR(e.T, c.T, k_sigma * e.T_stderr + k_reference_accuracy)
-            << c.name << " " << estimator << ": T = " << e.T << " +- " << e.T_stderr;
-    }
-    EXPECT_EQ(e.walks_capped, 0u) << c.name;
-    std::printf("  %-22s %-6s R = %.5f +- %.5f (ref %.6f)", c.name, estimator, e.R, e.R_stderr, c.R);
-    if (c.T >= 0) std::printf("  T = %.5f +- %.5f (ref %.5f)", e.T, e.T_stderr, c.T);
-    std::printf("\n");
-}
-
-TEST(ReferenceSlow, Analog) {
-    uint64_t stream = 300;
-    for (const Case& c : k_cases)
-        expect_matches(c, simulate_analog(c.medium, c.epi_thickness_cm, c.mu_a_epi, c.mu_a_derm,
-                                          k_walks, 1, stream++), "analog");
-}
-
-TEST(ReferenceSlow, White) {
-    uint64_t stream = 400;
-    for (const Case& c : k_cases) {
-        // Thickness list around the case's thickness exercises the multi-thickness tally.
-        const std::vector<double> t = {0.0, c.epi_thickness_cm, c.epi_thickness_cm + 0.003};
-        const WhiteWalks w = trace_white(c.medium, t, std::min(c.mu_a_epi, c.mu_a_derm), k_walks,
-                                         1, stream++);
-        expect_matches(c, reweight_white(w, 1, c.mu_a_epi, c.mu_a_derm), "white");
-    }
-}
+TEST(ReferenceSlow, Analog) { check_analog(k_walks, k_sigma, 300); }
+TEST(ReferenceSlow, White) { check_white(k_walks, k_sigma, 400); }
 
 }  // namespace
-}  // namespace skinspace::mc
+}  // namespace skinspace::mc::reference
