@@ -16,7 +16,7 @@ struct CliResult {
 
 inline std::string cli_path() {
     const char* p = std::getenv("SKINSPACE_CLI");
-    return p ? p : "skinspace";
+    return p ? p : SKINSPACE_CLI_PATH;
 }
 
 inline std::string slurp(const std::string& path) {
