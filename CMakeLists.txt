@@ -30,13 +30,12 @@ add_compile_options(-Wall -Wextra)
 # (overridable at run time with SKINSPACE_ROOT).
 set(SKINSPACE_ROOT_DIR "${CMAKE_CURRENT_SOURCE_DIR}")
 
-execute_process(COMMAND git describe --always --dirty --tags
-                WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
-                OUTPUT_VARIABLE SKINSPACE_GIT_VERSION OUTPUT_STRIP_TRAILING_WHITESPACE
-                ERROR_QUIET)
-if(NOT SKINSPACE_GIT_VERSION)
-  set(SKINSPACE_GIT_VERSION "unknown")
-endif()
+# The git version is refreshed at every build (tools/cmake/write_version.cmake).
+set(SKINSPACE_VERSION_CPP ${CMAKE_CURRENT_BINARY_DIR}/generated/git_version.cpp)
+add_custom_target(skinspace_git_version
+  COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_CURRENT_SOURCE_DIR} -DOUT=${SKINSPACE_VERSION_CPP}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/tools/cmake/write_version.cmake
+  BYPRODUCTS ${SKINSPACE_VERSION_CPP})
 
 function(skinspace_stage name)
   cmake_parse_arguments(ARG "" "" "DEPS" ${ARGN})
@@ -52,9 +51,10 @@ function(skinspace_stage name)
 endfunction()
 
 skinspace_stage(core DEPS Threads::Threads)
+target_sources(skinspace_core PRIVATE ${SKINSPACE_VERSION_CPP})
+add_dependencies(skinspace_core skinspace_git_version)
 target_compile_definitions(skinspace_core PUBLIC
-  SKINSPACE_ROOT_DIR="${SKINSPACE_ROOT_DIR}"
-  SKINSPACE_VERSION="${PROJECT_VERSION}+${SKINSPACE_GIT_VERSION}")
+  SKINSPACE_ROOT_DIR="${SKINSPACE_ROOT_DIR}" SKINSPACE_VERSION="${PROJECT_VERSION}")
 skinspace_stage(config DEPS skinspace_core)
 if(TARGET tomlplusplus::tomlplusplus)
   target_link_libraries(skinspace_config PUBLIC tomlplusplus::tomlplusplus)
@@ -67,9 +67,12 @@ skinspace_stage(table DEPS skinspace_physics skinspace_color skinspace_mc
 target_include_directories(skinspace_table PUBLIC ${HDF5_INCLUDE_DIRS})
 # Single-threaded Eigen in the table stage: bitwise results independent of thread count.
 target_compile_definitions(skinspace_table PRIVATE EIGEN_DONT_PARALLELIZE)
+skinspace_stage(forward DEPS skinspace_table)
+skinspace_stage(inverse DEPS skinspace_forward)
+target_link_libraries(skinspace_inverse PUBLIC lz4)
 
 add_library(skinspace INTERFACE)
-target_link_libraries(skinspace INTERFACE skinspace_table)
+target_link_libraries(skinspace INTERFACE skinspace_inverse)
 
 file(GLOB cli_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tools/skinspace/*.cpp)
 add_executable(skinspace_cli ${cli_srcs})

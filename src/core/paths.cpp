@@ -1,6 +1,7 @@
 #include "core/paths.h"
 
 #include <cstdlib>
+#include <string>
 
 namespace skinspace {
 
@@ -12,6 +13,11 @@ std::string root_dir() {
 std::string config_dir() { return root_dir() + "/config"; }
 std::string default_model_config() { return config_dir() + "/model.toml"; }
 std::string default_table_path() { return root_dir() + "/lut/default.h5"; }
-const char* version_string() { return SKINSPACE_VERSION; }
+const char* git_version();  // generated at build time (tools/cmake/write_version.cmake)
+
+const char* version_string() {
+    static const std::string v = std::string(SKINSPACE_VERSION) + "+" + git_version();
+    return v.c_str();
+}
 
 }  // namespace skinspace

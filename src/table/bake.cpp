@@ -210,6 +210,19 @@ SkinTable finalize_table(const BakeConfig& c, const std::vector<WavelengthRecord
             for (size_t w = 0; w < W; ++w) t.basis[k * W + w] = float(basis(Eigen::Index(k), Eigen::Index(w)));
         for (size_t n = 0; n < N; ++n)
             for (size_t k = 0; k < C; ++k) t.coefficients[n * C + k] = float(coef(Eigen::Index(n), Eigen::Index(k)));
+        // The compression error, as stored (float coefficients), against the full spectra.
+        double sq = 0, worst = 0;
+        std::vector<float> rec(W);
+        for (size_t n = 0; n < N; ++n) {
+            t.spectrum(n, rec.data());
+            for (size_t w = 0; w < W; ++w) {
+                double d = double(rec[w]) - double(R(Eigen::Index(n), Eigen::Index(w)));
+                sq += d * d;
+                worst = std::max(worst, std::abs(d));
+            }
+        }
+        t.provenance.pca_rms_error = std::sqrt(sq / double(N * W));
+        t.provenance.pca_max_abs_error = worst;
     }
     TableProvenance& p = t.provenance;
     p.model_toml = c.model.source_text;

@@ -22,6 +22,8 @@ struct TableProvenance {
     std::string boundary;       // index_matched | fresnel
     std::string bias_bound;     // statement of the cut-off bias
     uint64_t walks_capped = 0;  // walks cut by the safety cap, all wavelengths
+    double pca_rms_error = 0;      // RMS over nodes and wavelengths of R(PCA) - R, reflectance
+    double pca_max_abs_error = 0;  // largest |R(PCA) - R|
 };
 
 struct SkinTable {

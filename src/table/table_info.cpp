@@ -67,8 +67,10 @@ std::string table_info_text(const TableInfo& i) {
           << warp_name(a.warp) << "\n";
     o << "wavelengths: " << t.wavelengths() << " (" << t.wavelengths_nm.front() << " - " << t.wavelengths_nm.back()
       << " nm)\n";
-    o << "spectra: " << (t.pca_components ? std::to_string(t.pca_components) + " principal components of ln R" : "full, float32")
-      << "\n";
+    o << "spectra: " << (t.pca_components ? std::to_string(t.pca_components) + " principal components of ln R" : "full, float32");
+    if (t.pca_components)
+        o << " (reconstruction error RMS " << t.provenance.pca_rms_error << ", max " << t.provenance.pca_max_abs_error << ")";
+    o << "\n";
     o << "standard error of R: median " << i.stderr_median << ", max " << i.stderr_max << "\n";
     const TableProvenance& p = t.provenance;
     o << "walks per wavelength: " << p.walks_per_wavelength << "\nseed: " << p.seed << "\nexit boundary: " << p.boundary

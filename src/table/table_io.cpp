@@ -106,7 +106,8 @@ std::string attributes_digest_text(const SkinTable& t) {
     return p.model_toml + '\x1f' + p.bake_toml + '\x1f' + std::to_string(p.seed) + '\x1f' +
            std::to_string(p.walks_per_wavelength) + '\x1f' + p.code_version + '\x1f' + p.created_utc +
            '\x1f' + std::to_string(p.wall_time_s) + '\x1f' + p.boundary + '\x1f' + p.bias_bound + '\x1f' +
-           std::to_string(p.walks_capped) + '\x1f' + std::to_string(t.pca_components);
+           std::to_string(p.walks_capped) + '\x1f' + std::to_string(t.pca_components) + '\x1f' +
+           std::to_string(p.pca_rms_error) + '\x1f' + std::to_string(p.pca_max_abs_error);
 }
 
 void write_h5(const SkinTable& t, const std::string& path) {
@@ -126,6 +127,8 @@ void write_h5(const SkinTable& t, const std::string& path) {
     put_string_attr(root, "bias_bound", p.bias_bound);
     put_u64_attr(root, "walks_capped", p.walks_capped);
     put_u64_attr(root, "pca_components", uint64_t(t.pca_components));
+    put_num_attr<double>(root, "pca_rms_error", p.pca_rms_error);
+    put_num_attr<double>(root, "pca_max_abs_error", p.pca_max_abs_error);
     put_string_attr(root, "colour", "XYZ, linear sRGB (Rec.709, D65), CIELAB: D65, CIE 1931 2-degree, Y = 1 for a perfect reflector");
     put_string_attr(root, "attributes_fnv1a64", hex64(fnv1a64(attributes_digest_text(t))));
 
@@ -190,6 +193,8 @@ SkinTable read_h5(const std::string& path, const TableReadOptions& opt) {
     p.bias_bound = get_string_attr(root, "bias_bound");
     p.walks_capped = get_u64_attr(root, "walks_capped");
     t.pca_components = int(get_u64_attr(root, "pca_components"));
+    p.pca_rms_error = get_double_attr(root, "pca_rms_error");
+    p.pca_max_abs_error = get_double_attr(root, "pca_max_abs_error");
     if (get_string_attr(root, "attributes_fnv1a64") != hex64(fnv1a64(attributes_digest_text(t))))
         throw std::runtime_error(path + ": checksum mismatch in the attributes (provenance): the file is corrupt; re-bake or restore it");
 

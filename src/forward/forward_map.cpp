@@ -1,0 +1,248 @@
+#include "forward/forward_map.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "color/cielab.h"
+#include "color/srgb.h"
+
+namespace skinspace {
+
+namespace {
+// Node XYZ are reflectance integrals (> 0); the floor only protects ln() against a
+// pathological stored 0 (a Y of 1e-12 is 1e-9 L*, invisible).
+constexpr double kXyzFloor = 1e-12;
+}  // namespace
+
+std::array<double, kParamCount> params_to_array(const SkinParams& p) {
+    return {p.melanin, p.eumelanin_ratio, p.blood, p.oxygenation, p.thickness_um};
+}
+
+SkinParams array_to_params(const std::array<double, kParamCount>& a) {
+    SkinParams p;
+    p.melanin = a[0];
+    p.eumelanin_ratio = a[1];
+    p.blood = a[2];
+    p.oxygenation = a[3];
+    p.thickness_um = a[4];
+    return p;
+}
+
+ForwardMap::ForwardMap(std::shared_ptr<const SkinTable> table, ColorInterpolation interpolation)
+    : m_table(std::move(table)), m_interpolation(interpolation) {
+    if (!m_table) throw std::invalid_argument("ForwardMap: null table");
+    const SkinTable& t = *m_table;
+    size_t n = t.nodes();
+    if (n == 0) throw std::invalid_argument("ForwardMap: the table has no nodes");
+    for (int d = 0; d < kParamCount; ++d) {
+        const Axis& a = t.grid.axes[d];
+        if (a.nodes < 2)
+            throw std::invalid_argument("ForwardMap: axis " + a.name + " has " +
+                                        std::to_string(a.nodes) + " node(s); interpolation needs >= 2");
+        m_nodes[d] = a.nodes;
+        m_u_min[d] = a.u_min();
+        m_u_max[d] = a.u_max();
+        m_step[d] = (m_u_max[d] - m_u_min[d]) / (a.nodes - 1);
+    }
+    m_stride[kParamCount - 1] = 1;
+    for (int d = kParamCount - 2; d >= 0; --d) m_stride[d] = m_stride[d + 1] * size_t(m_nodes[d + 1]);
+    for (int c = 0; c < 32; ++c) {
+        size_t off = 0;
+        for (int d = 0; d < kParamCount; ++d)
+            if (c & (1 << d)) off += m_stride[d];
+        m_corner_offset[c] = off;
+    }
+    if (t.xyz.size() != 3 * n)
+        throw std::invalid_argument("ForwardMap: table xyz has " + std::to_string(t.xyz.size()) +
+                                    " values, expected 3 x " + std::to_string(n));
+    size_t W = t.wavelengths();
+    if (t.pca_components > 0) {
+        size_t C = size_t(t.pca_components);
+        if (t.coefficients.size() != n * C || t.basis.size() != C * W || t.mean_ln_r.size() != W)
+            throw std::invalid_argument("ForwardMap: PCA arrays do not match nodes x components x wavelengths");
+        m_basis_t.resize(W * C);
+        for (size_t k = 0; k < C; ++k)
+            for (size_t l = 0; l < W; ++l) m_basis_t[l * C + k] = t.basis[k * W + l];
+    } else if (t.full_spectra.size() != n * W) {
+        throw std::invalid_argument("ForwardMap: full spectra do not match nodes x wavelengths");
+    }
+    m_color.resize(3 * n);
+    for (size_t i = 0; i < 3 * n; ++i) {
+        double v = t.xyz[i];
+        m_color[i] = m_interpolation == ColorInterpolation::log_xyz
+                         ? float(std::log(std::max(v, kXyzFloor)))
+                         : float(v);
+    }
+    // The table's colours are D65 / 2-degree (skin_table.h); Lab uses the same realised white.
+    m_white = srgb_white_xyz();
+}
+
+WarpedParams ForwardMap::to_warped(const SkinParams& p) const {
+    auto a = params_to_array(p);
+    WarpedParams u;
+    for (int d = 0; d < kParamCount; ++d) u[d] = warp_forward(m_table->grid.axes[d].warp, a[d]);
+    return u;
+}
+
+SkinParams ForwardMap::from_warped(const WarpedParams& u) const {
+    std::array<double, kParamCount> a;
+    for (int d = 0; d < kParamCount; ++d) a[d] = warp_inverse(m_table->grid.axes[d].warp, u[d]);
+    return array_to_params(a);
+}
+
+bool ForwardMap::clamp_warped(WarpedParams& u) const {
+    bool changed = false;
+    for (int d = 0; d < kParamCount; ++d) {
+        double v = u[d];
+        if (!std::isfinite(v)) {
+            // +Inf is "beyond the maximum"; NaN has no side, so it takes the minimum.
+            v = v > 0 ? m_u_max[d] : m_u_min[d];
+        }
+        double c = std::clamp(v, m_u_min[d], m_u_max[d]);
+        if (!(c == u[d])) changed = true;
+        u[d] = c;
+    }
+    return changed;
+}
+
+ForwardMap::Cell ForwardMap::locate(const WarpedParams& u) const {
+    Cell c;
+    for (int d = 0; d < kParamCount; ++d) {
+        double t = (u[d] - m_u_min[d]) / m_step[d];
+        int i = int(std::floor(t));
+        i = std::clamp(i, 0, m_nodes[d] - 2);
+        c.f[d] = std::clamp(t - i, 0.0, 1.0);
+        c.base += size_t(i) * m_stride[d];
+    }
+    return c;
+}
+
+Eigen::Vector3d ForwardMap::xyz_warped(const WarpedParams& u_in,
+                                       Eigen::Matrix<double, 3, kParamCount>* jac) const {
+    WarpedParams u = u_in;
+    clamp_warped(u);
+    Cell cell = locate(u);
+    double v[3] = {0, 0, 0};
+    double dv[kParamCount][3] = {};
+    const float* base = &m_color[3 * cell.base];
+    for (int c = 0; c < 32; ++c) {
+        double a[kParamCount];
+        for (int d = 0; d < kParamCount; ++d) a[d] = (c >> d & 1) ? cell.f[d] : 1.0 - cell.f[d];
+        const float* node = base + 3 * m_corner_offset[c];
+        double w = a[0] * a[1] * a[2] * a[3] * a[4];
+        for (int k = 0; k < 3; ++k) v[k] += w * node[k];
+        if (jac) {
+            // d w / d f_d = product of the other four factors, signed by the corner's side.
+            double prefix[kParamCount + 1], suffix[kParamCount + 1];
+            prefix[0] = 1;
+            suffix[kParamCount] = 1;
+            for (int d = 0; d < kParamCount; ++d) prefix[d + 1] = prefix[d] * a[d];
+            for (int d = kParamCount - 1; d >= 0; --d) suffix[d] = suffix[d + 1] * a[d];
+            for (int d = 0; d < kParamCount; ++d) {
+                double g = prefix[d] * suffix[d + 1] * ((c >> d & 1) ? 1.0 : -1.0);
+                for (int k = 0; k < 3; ++k) dv[d][k] += g * node[k];
+            }
+        }
+    }
+    Eigen::Vector3d xyz(v[0], v[1], v[2]);
+    if (m_interpolation == ColorInterpolation::log_xyz) xyz = xyz.array().exp();
+    if (jac) {
+        for (int d = 0; d < kParamCount; ++d)
+            for (int k = 0; k < 3; ++k) {
+                double g = dv[d][k] / m_step[d];
+                (*jac)(k, d) = m_interpolation == ColorInterpolation::log_xyz ? g * xyz[k] : g;
+            }
+    }
+    return xyz;
+}
+
+ForwardColor ForwardMap::color(const SkinParams& p) const {
+    WarpedParams u = to_warped(p);
+    ForwardColor out;
+    out.clamped = clamp_warped(u);
+    out.xyz = xyz_warped(u);
+    out.rgb_linear = xyz_to_linear_srgb(out.xyz);
+    out.lab = xyz_to_lab(out.xyz, m_white);
+    return out;
+}
+
+void ForwardMap::spectrum_coefficients(const Cell& cell, double* coef) const {
+    const SkinTable& t = *m_table;
+    size_t C = size_t(t.pca_components);
+    std::fill(coef, coef + C, 0.0);
+    for (int c = 0; c < 32; ++c) {
+        double w = 1;
+        for (int d = 0; d < kParamCount; ++d) w *= (c >> d & 1) ? cell.f[d] : 1.0 - cell.f[d];
+        const float* node = &t.coefficients[(cell.base + m_corner_offset[c]) * C];
+        for (size_t k = 0; k < C; ++k) coef[k] += w * node[k];
+    }
+}
+
+bool ForwardMap::spectrum(const SkinParams& p, double* out) const {
+    const SkinTable& t = *m_table;
+    WarpedParams u = to_warped(p);
+    bool clamped = clamp_warped(u);
+    Cell cell = locate(u);
+    size_t W = t.wavelengths();
+    if (t.pca_components > 0) {
+        size_t C = size_t(t.pca_components);
+        double coef[64];
+        std::vector<double> big;
+        double* cf = coef;
+        if (C > 64) {
+            big.resize(C);
+            cf = big.data();
+        }
+        spectrum_coefficients(cell, cf);
+        for (size_t l = 0; l < W; ++l) {
+            const float* b = &m_basis_t[l * C];
+            double s = t.mean_ln_r[l];
+            for (size_t k = 0; k < C; ++k) s += cf[k] * b[k];
+            out[l] = std::exp(s);
+        }
+    } else {
+        std::fill(out, out + W, 0.0);
+        for (int c = 0; c < 32; ++c) {
+            double w = 1;
+            for (int d = 0; d < kParamCount; ++d) w *= (c >> d & 1) ? cell.f[d] : 1.0 - cell.f[d];
+            if (w == 0) continue;
+            const float* s = &t.full_spectra[(cell.base + m_corner_offset[c]) * W];
+            for (size_t l = 0; l < W; ++l) out[l] += w * std::log(std::max(double(s[l]), kXyzFloor));
+        }
+        for (size_t l = 0; l < W; ++l) out[l] = std::exp(out[l]);
+    }
+    return clamped;
+}
+
+std::vector<double> ForwardMap::spectrum(const SkinParams& p) const {
+    std::vector<double> s(m_table->wavelengths());
+    spectrum(p, s.data());
+    return s;
+}
+
+Eigen::Vector3d ForwardMap::xyz_with(const SkinParams& p, const ColorMatcher& matcher) const {
+    return matcher.xyz(spectrum(p));
+}
+
+void ForwardMap::colors(const SkinParams* p, size_t n, ForwardColor* out) const {
+#pragma omp parallel for schedule(static)
+    for (long i = 0; i < long(n); ++i) out[i] = color(p[i]);
+}
+
+void ForwardMap::spectra(const SkinParams* p, size_t n, float* out, bool* clamped) const {
+    size_t W = m_table->wavelengths();
+#pragma omp parallel
+    {
+        std::vector<double> s(W);
+#pragma omp for schedule(static)
+        for (long i = 0; i < long(n); ++i) {
+            bool c = spectrum(p[i], s.data());
+            if (clamped) clamped[i] = c;
+            for (size_t l = 0; l < W; ++l) out[size_t(i) * W + l] = float(s[l]);
+        }
+    }
+}
+
+}  // namespace skinspace

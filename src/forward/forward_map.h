@@ -1,0 +1,109 @@
+#pragma once
+// ForwardMap: skin parameters -> colour (CIE XYZ, linear sRGB, CIELAB under D65 / CIE 1931
+// 2-degree) and -> reflectance spectrum, by 5-D multilinear interpolation of a baked table in
+// its warped axes u = warp(value) (grid.h; MODEL.md "table axis (warp)").
+//
+// What is interpolated, and why:
+//   * colour: ln X, ln Y, ln Z of the node colours (ColorInterpolation::log_xyz, default), then
+//     exp. Reflectance falls roughly exponentially with the absorbers, so ln XYZ is closer to
+//     linear in u than XYZ is. forward_accuracy_tool on a 12/4/8/4/8-node, 20k-walk table
+//     (600 typical tones): median dE00 0.26 (ln XYZ) vs 0.45 (XYZ), p99 0.82 vs 1.14.
+//     ColorInterpolation::xyz is kept for the comparison. Linear sRGB = the D65 matrix of
+//     srgb.h times XYZ; CIELAB from XYZ with the D65 white. (Both are computed from the
+//     interpolated XYZ, so the three outputs are always consistent with each other.)
+//   * spectrum: the PCA coefficients of ln R (a linear map of ln R, so this is the same as
+//     interpolating ln R), then exp; for tables stored in full, ln R of the 32 corners.
+//
+// Outside the ranges: each parameter is clamped to its axis range [min, max] (non-finite
+// values go to the axis minimum) and `clamped` is set in the result; the colour is then the
+// colour of the clamped tone. Nothing throws for bad parameters.
+//
+// Jacobian: xyz_warped() returns d XYZ / d u (3 x 5), exact for the multilinear map inside a
+// cell (one-sided at cell faces: the cell containing u from above is used, except at u_max).
+//
+// Other illuminants / observers: compute the spectrum and pass it to a ColorMatcher built on
+// table().wavelengths_nm (xyz_with()).
+//
+// Thread-safety: immutable after construction; every const method may be called concurrently.
+// The batch methods run an OpenMP loop over their items.
+// Throws (constructor): std::invalid_argument when the table has no nodes, an axis with fewer
+// than 2 nodes, or colour / spectrum arrays of the wrong size.
+#include <array>
+#include <memory>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "color/color_matcher.h"
+#include "physics/skin_params.h"
+#include "table/skin_table.h"
+
+namespace skinspace {
+
+enum class ColorInterpolation { log_xyz, xyz };
+
+using WarpedParams = std::array<double, kParamCount>;  // u per axis, axis order of grid.h
+
+struct ForwardColor {
+    Eigen::Vector3d xyz = Eigen::Vector3d::Zero();
+    Eigen::Vector3d rgb_linear = Eigen::Vector3d::Zero();
+    Eigen::Vector3d lab = Eigen::Vector3d::Zero();
+    bool clamped = false;  // some parameter was outside its range (or not finite) and clamped
+};
+
+std::array<double, kParamCount> params_to_array(const SkinParams& p);
+SkinParams array_to_params(const std::array<double, kParamCount>& a);
+
+class ForwardMap {
+public:
+    explicit ForwardMap(std::shared_ptr<const SkinTable> table,
+                        ColorInterpolation interpolation = ColorInterpolation::log_xyz);
+
+    const SkinTable& table() const { return *m_table; }
+    const std::shared_ptr<const SkinTable>& table_ptr() const { return m_table; }
+    ColorInterpolation interpolation() const { return m_interpolation; }
+    const Eigen::Vector3d& white_xyz() const { return m_white; }
+
+    // Parameters <-> warped coordinates (no clamping).
+    WarpedParams to_warped(const SkinParams& p) const;
+    SkinParams from_warped(const WarpedParams& u) const;
+    // Clamps u into the table's box; true when anything changed (NaN -> u_min).
+    bool clamp_warped(WarpedParams& u) const;
+    double u_min(int axis) const { return m_u_min[axis]; }
+    double u_max(int axis) const { return m_u_max[axis]; }
+
+    ForwardColor color(const SkinParams& p) const;
+    // XYZ at warped coordinates (clamped first); with `jacobian`, also d XYZ / d u.
+    Eigen::Vector3d xyz_warped(const WarpedParams& u,
+                               Eigen::Matrix<double, 3, kParamCount>* jacobian = nullptr) const;
+
+    // Reflectance on table().wavelengths_nm (writes wavelengths() values); returns `clamped`.
+    bool spectrum(const SkinParams& p, double* out) const;
+    std::vector<double> spectrum(const SkinParams& p) const;
+    // XYZ under another illuminant / observer (matcher on table().wavelengths_nm).
+    Eigen::Vector3d xyz_with(const SkinParams& p, const ColorMatcher& matcher) const;
+
+    // Batches (OpenMP over items). spectra: n x wavelengths() floats, row-major.
+    void colors(const SkinParams* p, size_t n, ForwardColor* out) const;
+    void spectra(const SkinParams* p, size_t n, float* out, bool* clamped = nullptr) const;
+
+private:
+    struct Cell {
+        size_t base = 0;                      // node index of the lower corner
+        std::array<double, kParamCount> f{};  // fraction within the cell, 0..1
+    };
+    Cell locate(const WarpedParams& u) const;
+    void spectrum_coefficients(const Cell& c, double* coef) const;
+
+    std::shared_ptr<const SkinTable> m_table;
+    ColorInterpolation m_interpolation;
+    std::array<double, kParamCount> m_u_min{}, m_u_max{}, m_step{};
+    std::array<int, kParamCount> m_nodes{};
+    std::array<size_t, kParamCount> m_stride{};
+    std::array<size_t, 32> m_corner_offset{};  // node offset of corner c (bit d = axis d upper)
+    std::vector<float> m_color;  // N x 3: ln XYZ or XYZ per node
+    std::vector<float> m_basis_t;  // W x C (transposed PCA basis, contiguous per wavelength)
+    Eigen::Vector3d m_white;
+};
+
+}  // namespace skinspace

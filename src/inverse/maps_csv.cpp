@@ -1,0 +1,193 @@
+#include "inverse/maps_csv.h"
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <stdexcept>
+
+#include "color/cielab.h"
+#include "core/paths.h"
+#include "table/table_io.h"
+
+namespace skinspace {
+
+namespace {
+
+const char* const kForwardColumns[] = {"X", "Y", "Z", "L", "a", "b", "r_lin", "g_lin", "b_lin", "clamped"};
+const char* const kOcclusion = "occlusion";
+
+void append_number(std::string& s, double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.9g", v);
+    s += buf;
+}
+
+// 1-based field index of a named column, for "FILE:LINE:COL" messages.
+size_t field_of(const CsvTable& t, const std::string& name) {
+    for (size_t j = 0; j < t.names.size(); ++j)
+        if (t.names[j] == name) return j + 1;
+    return 0;
+}
+
+std::string where(const CsvTable& t, size_t row, const std::string& name) {
+    return t.path + ":" + std::to_string(t.line_of_row[row]) + ":" + std::to_string(field_of(t, name));
+}
+
+}  // namespace
+
+const std::vector<double>& csv_column(const CsvTable& t, const std::string& name) {
+    if (!t.names.empty() && t.names[0] == name) return t.x;
+    for (size_t j = 1; j < t.names.size(); ++j)
+        if (t.names[j] == name) return t.columns[j - 1];
+    std::string have;
+    for (size_t j = 0; j < t.names.size(); ++j) have += (j ? ", " : "") + t.names[j];
+    throw std::runtime_error(t.path + ": no column named '" + name + "' (columns: " + have + ")");
+}
+
+std::shared_ptr<const SkinTable> load_map_table(const std::string& path) {
+    const std::string p = path.empty() ? default_table_path() : path;
+    if (!std::filesystem::exists(p))
+        throw std::runtime_error("table '" + p + "' does not exist" +
+                                 (path.empty() ? std::string(" (the default table)") : std::string()) +
+                                 "; bake one with `skinspace bake --config config/default.toml -o " + p +
+                                 "` (or a smaller config for a quick test table), or pass --table FILE");
+    return std::make_shared<const SkinTable>(read_table(p, TableReadOptions{false}));
+}
+
+ParamsCsv read_params_csv(const std::string& path) {
+    ParamsCsv in;
+    in.table = read_csv_table(path, CsvReadOptions{false, false});
+    const CsvTable& t = in.table;
+    for (const char* c : kForwardColumns)
+        if (field_of(t, c))
+            throw std::runtime_error(t.path + ":" + std::to_string(t.header_line) + ":" +
+                                     std::to_string(field_of(t, c)) + ": column '" + c +
+                                     "' is an output column of `skinspace forward`; rename it");
+    std::array<const std::vector<double>*, kParamCount> col{};
+    for (int d = 0; d < kParamCount; ++d) col[d] = &csv_column(t, kParamNames[d]);
+    in.has_occlusion = field_of(t, kOcclusion) != 0;
+    const size_t n = t.x.size();
+    in.params.resize(n);
+    in.occlusion.assign(n, 1.0);
+    for (size_t i = 0; i < n; ++i) {
+        std::array<double, kParamCount> a;
+        for (int d = 0; d < kParamCount; ++d) a[d] = (*col[d])[i];
+        in.params[i] = array_to_params(a);
+    }
+    if (in.has_occlusion) {
+        const std::vector<double>& o = csv_column(t, kOcclusion);
+        for (size_t i = 0; i < n; ++i) {
+            // o scales the albedo (rgb = o * albedo): a fraction of the light, so [0, 1].
+            if (!(o[i] >= 0 && o[i] <= 1)) {
+                char v[32];
+                std::snprintf(v, sizeof v, "%.9g", o[i]);
+                throw std::runtime_error(where(t, i, kOcclusion) + ": occlusion = " + v +
+                                         " is outside [0, 1] (rgb = occlusion * albedo)");
+            }
+            in.occlusion[i] = o[i];
+        }
+    }
+    return in;
+}
+
+std::string forward_csv(const ForwardMap& forward, const ParamsCsv& in, bool spectra) {
+    const CsvTable& t = in.table;
+    const size_t n = in.params.size(), w = forward.table().wavelengths();
+    std::vector<ForwardColor> colors(n);
+    forward.colors(in.params.data(), n, colors.data());
+    std::vector<float> refl;
+    if (spectra) {
+        refl.resize(n * w);
+        forward.spectra(in.params.data(), n, refl.data());
+    }
+
+    std::string s;
+    for (size_t j = 0; j < t.names.size(); ++j) s += (j ? "," : "") + t.names[j];
+    for (const char* c : kForwardColumns) s += std::string(",") + c;
+    if (spectra)
+        for (double nm : forward.table().wavelengths_nm) {
+            char buf[48];
+            std::snprintf(buf, sizeof buf, ",R_%g", nm);
+            s += buf;
+        }
+    s += '\n';
+    for (size_t i = 0; i < n; ++i) {
+        append_number(s, t.x[i]);
+        for (const auto& c : t.columns) {
+            s += ',';
+            append_number(s, c[i]);
+        }
+        const double o = in.occlusion[i];
+        const Eigen::Vector3d xyz = o * colors[i].xyz, rgb = o * colors[i].rgb_linear;
+        // L*a*b* of the occluded colour (for o = 1 the map's own Lab).
+        const Eigen::Vector3d lab = o == 1.0 ? colors[i].lab : xyz_to_lab(xyz, forward.white_xyz());
+        for (const Eigen::Vector3d* v : {&xyz, &lab, &rgb})
+            for (int k = 0; k < 3; ++k) {
+                s += ',';
+                append_number(s, (*v)[k]);
+            }
+        s += colors[i].clamped ? ",1" : ",0";
+        for (size_t k = 0; spectra && k < w; ++k) {
+            s += ',';
+            append_number(s, o * refl[i * w + k]);
+        }
+        s += '\n';
+    }
+    return s;
+}
+
+RgbCsv read_rgb_csv(const std::string& path) {
+    RgbCsv in;
+    in.table = read_csv_table(path, CsvReadOptions{false, false});
+    const std::vector<double>* col[3] = {&csv_column(in.table, "r"), &csv_column(in.table, "g"),
+                                         &csv_column(in.table, "b")};
+    const size_t n = in.table.x.size();
+    in.rgb.resize(3 * n);
+    for (size_t i = 0; i < n; ++i)
+        for (int k = 0; k < 3; ++k) in.rgb[3 * i + k] = float((*col[k])[i]);
+    return in;
+}
+
+std::string invert_csv(const InverseMap& inverse, const RgbCsv& in, const std::vector<float>& rgb_working) {
+    const size_t n = in.rgb.size() / 3;
+    if (rgb_working.size() != in.rgb.size())
+        throw std::invalid_argument("invert_csv: " + std::to_string(rgb_working.size()) +
+                                    " working-space values for " + std::to_string(in.rgb.size()) + " inputs");
+    std::vector<InverseResult> res(n);
+    inverse.invert_batch(rgb_working.data(), n, res.data());
+    // Echo the cells as read (double), not the float copy.
+    const std::vector<double>* col[3] = {&csv_column(in.table, "r"), &csv_column(in.table, "g"),
+                                         &csv_column(in.table, "b")};
+
+    std::string s = "r,g,b";
+    for (const char* p : kParamNames) s += std::string(",") + p;
+    s += ",occlusion,residual_de00,in_gamut";
+    for (const char* p : kParamNames) s += std::string(",uncertainty_") + p;
+    s += ",uncertainty_occlusion\n";
+    for (size_t i = 0; i < n; ++i) {
+        const InverseResult& r = res[i];
+        for (int k = 0; k < 3; ++k) {
+            if (k) s += ',';
+            append_number(s, (*col[k])[i]);
+        }
+        for (double v : params_to_array(r.params)) {
+            s += ',';
+            append_number(s, v);
+        }
+        for (double v : {r.occlusion, r.residual_de00}) {
+            s += ',';
+            append_number(s, v);
+        }
+        s += r.in_gamut ? ",1" : ",0";
+        for (double v : r.uncertainty) {
+            s += ',';
+            append_number(s, v);
+        }
+        s += ',';
+        append_number(s, r.occlusion_uncertainty);
+        s += '\n';
+    }
+    return s;
+}
+
+}  // namespace skinspace

@@ -1,0 +1,172 @@
+// inverse_closure_tool: issue 4 inverse acceptance figures on a table.
+//
+// usage: inverse_closure_tool [TABLE=lut/default.h5] [--tones N=2000] [--space log_rgb|linear_rgb|lab|all]
+//                             [--occlusion-weight W] [--k K]
+//
+// Held-out tones: random off-grid parameters, uniform in the warped coordinates within the
+// MODEL.md typical-skin ranges (fixed seed), rgb = ForwardMap colour (so closure measures the
+// inverse alone, not the table's MC noise). Prints:
+//   closure    dE00(forward(inverse(rgb)), rgb), occlusion 1       (target median <= 0.05, p99 <= 0.3)
+//   occlusion  the same tones times o ~ U[0.3, 1]: median |o_est - o| (<= 0.05) and median
+//              relative melanin error (<= 0.15)
+//   ramp       1000 steps between two skin colours: max step / median step per parameter (<= 5)
+//   bad input  (0,0,1), (0,0,0), (1,1,1), negative, NaN, Inf, 1e6: finite outputs, in_gamut
+//   speed      colours/s of invert_batch on this machine's OpenMP threads
+#include <omp.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <string>
+
+#include "color/ciede2000.h"
+#include "color/cielab.h"
+#include "core/paths.h"
+#include "inverse/inverse_map.h"
+#include "table/table_io.h"
+
+using namespace skinspace;
+
+namespace {
+
+double quantile(std::vector<double> v, double q) {
+    if (v.empty()) return NAN;
+    std::sort(v.begin(), v.end());
+    double pos = q * (v.size() - 1);
+    size_t i = size_t(pos);
+    return i + 1 < v.size() ? v[i] + (pos - i) * (v[i + 1] - v[i]) : v[i];
+}
+
+std::vector<SkinParams> typical_tones(const ForwardMap& f, size_t n, uint64_t seed) {
+    std::array<double, 5> lo = {0.005, 0.70, 0.001, 0.6, 50}, hi = {0.43, 0.78, 0.2, 0.9, 250};
+    std::mt19937_64 rng(seed);
+    std::vector<SkinParams> v;
+    for (size_t i = 0; i < n; ++i) {
+        std::array<double, 5> a;
+        for (int d = 0; d < 5; ++d) {
+            const Axis& ax = f.table().grid.axes[d];
+            double l = std::max(lo[d], ax.min), h = std::min(hi[d], ax.max);
+            std::uniform_real_distribution<double> U(warp_forward(ax.warp, l), warp_forward(ax.warp, h));
+            a[d] = warp_inverse(ax.warp, U(rng));
+        }
+        v.push_back(array_to_params(a));
+    }
+    return v;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) try {
+    std::string path = default_table_path(), space = "log_rgb";
+    size_t n = 2000;
+    InverseOptions base;
+    for (int i = 1; i < argc; ++i) {
+        std::string a = argv[i];
+        auto next = [&]() -> std::string {
+            if (i + 1 >= argc) throw std::invalid_argument(a + " needs a value");
+            return argv[++i];
+        };
+        if (a == "--tones") n = std::stoul(next());
+        else if (a == "--space") space = next();
+        else if (a == "--occlusion-weight") base.prior.occlusion_weight = std::stod(next());
+        else if (a == "--k") base.k = std::stoi(next());
+        else if (!a.empty() && a[0] == '-') throw std::invalid_argument("unknown option " + a);
+        else path = a;
+    }
+    auto table = std::make_shared<const SkinTable>(read_table(path, TableReadOptions{false}));
+    auto forward = std::make_shared<const ForwardMap>(table);
+    std::printf("table %s: %zu nodes; %zu held-out typical tones; %d threads\n", path.c_str(), table->nodes(), n,
+                omp_get_max_threads());
+    std::vector<std::string> spaces = space == "all" ? std::vector<std::string>{"linear_rgb", "log_rgb", "lab"}
+                                                     : std::vector<std::string>{space};
+    auto tones = typical_tones(*forward, n, 20240);
+    std::vector<float> rgb(3 * n), rgb_occ(3 * n);
+    std::vector<double> occ(n);
+    std::mt19937_64 orng(99);
+    std::uniform_real_distribution<double> O(0.3, 1.0);
+    for (size_t i = 0; i < n; ++i) {
+        ForwardColor c = forward->color(tones[i]);
+        occ[i] = O(orng);
+        for (int k = 0; k < 3; ++k) {
+            rgb[3 * i + k] = float(c.rgb_linear[k]);
+            rgb_occ[3 * i + k] = float(occ[i] * c.rgb_linear[k]);
+        }
+    }
+    for (const std::string& s : spaces) {
+        InverseOptions opt = base;
+        opt.knn_space = parse_knn_space(s);
+        auto t0 = std::chrono::steady_clock::now();
+        InverseMap inv(forward, opt);
+        double build_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        std::vector<InverseResult> res(n), res_occ(n);
+        t0 = std::chrono::steady_clock::now();
+        inv.invert_batch(rgb.data(), n, res.data());
+        double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        inv.invert_batch(rgb_occ.data(), n, res_occ.data());
+        std::vector<double> de, de_start, oerr, merr;
+        bool in_range = true;
+        for (size_t i = 0; i < n; ++i) {
+            // Closure through the forward map, recomputed here (not trusting residual_de00).
+            ForwardColor back = forward->color(res[i].params);
+            Eigen::Vector3d lab_in = forward->color(tones[i]).lab;
+            Eigen::Vector3d lab_fit = xyz_to_lab(res[i].occlusion * back.xyz, forward->white_xyz());
+            de.push_back(ciede2000(lab_fit, lab_in));
+            in_range = in_range && !back.clamped && res[i].occlusion > 0 && res[i].occlusion <= 1;
+            oerr.push_back(std::abs(res_occ[i].occlusion - occ[i]));
+            merr.push_back(std::abs(res_occ[i].params.melanin - tones[i].melanin) / tones[i].melanin);
+        }
+        std::printf("\n[%s] index %zu points (build %.2f s)\n", s.c_str(), inv.index().size(), build_s);
+        std::printf("  closure dE00: median %.4f  p99 %.4f  max %.4f   (targets 0.05 / 0.3)  params in range: %s\n",
+                    quantile(de, 0.5), quantile(de, 0.99), quantile(de, 1), in_range ? "yes" : "NO");
+        std::printf("  occlusion o~U[0.3,1]: median |o_est-o| %.4f (target 0.05), p90 %.4f; median rel. melanin error %.3f "
+                    "(target 0.15)\n",
+                    quantile(oerr, 0.5), quantile(oerr, 0.9), quantile(merr, 0.5));
+        std::printf("  speed: %.3g colours/s (FLANN + refine + uncertainty)\n", n / secs);
+    }
+    // Ramp smoothness and bad inputs with the default space.
+    InverseOptions opt = base;
+    opt.knn_space = parse_knn_space(spaces.size() == 1 ? spaces[0] : "log_rgb");
+    InverseMap inv(forward, opt);
+    {
+        SkinParams a, b;
+        a.melanin = 0.02; a.blood = 0.01; a.thickness_um = 80;
+        b.melanin = 0.25; b.blood = 0.08; b.thickness_um = 180;
+        Eigen::Vector3d ca = forward->color(a).rgb_linear, cb = forward->color(b).rgb_linear;
+        const int steps = 1000;
+        std::vector<std::array<double, 6>> curve;
+        for (int i = 0; i <= steps; ++i) {
+            InverseResult r = inv.invert(ca + (cb - ca) * (double(i) / steps));
+            auto p = params_to_array(r.params);
+            curve.push_back({p[0], p[1], p[2], p[3], p[4], r.occlusion});
+        }
+        std::printf("\nramp (1000 steps): max step / median step per parameter (target <= 5):");
+        const char* names[6] = {"melanin", "eumelanin_ratio", "blood", "oxygenation", "thickness_um", "occlusion"};
+        for (int d = 0; d < 6; ++d) {
+            std::vector<double> st;
+            for (int i = 0; i < steps; ++i) st.push_back(std::abs(curve[i + 1][d] - curve[i][d]));
+            double med = quantile(st, 0.5), mx = quantile(st, 1);
+            std::printf(" %s %.2f", names[d], med > 0 ? mx / med : (mx == 0 ? 0.0 : INFINITY));
+        }
+        std::printf("\n");
+    }
+    {
+        std::printf("\nbad inputs:\n");
+        double inf = INFINITY, nan = NAN;
+        std::vector<Eigen::Vector3d> bad = {{0, 0, 1}, {0, 0, 0}, {1, 1, 1}, {-0.1, 0.2, 0.3}, {nan, 0.2, 0.2},
+                                            {inf, 0.2, 0.2}, {1e6, 1e6, 1e6}};
+        for (const auto& c : bad) {
+            InverseResult r = inv.invert(c);
+            auto p = params_to_array(r.params);
+            bool finite = std::isfinite(r.occlusion) && std::isfinite(r.residual_de00);
+            for (double v : p) finite = finite && std::isfinite(v);
+            std::printf("  (%g, %g, %g): finite %s, in_gamut %d, residual %.3g, o %.3g\n", c[0], c[1], c[2],
+                        finite ? "yes" : "NO", int(r.in_gamut), r.residual_de00, r.occlusion);
+        }
+    }
+    return 0;
+} catch (const std::exception& e) {
+    std::fprintf(stderr, "inverse_closure_tool: error: %s\n", e.what());
+    return 1;
+}
