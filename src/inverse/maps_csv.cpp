@@ -49,7 +49,7 @@ std::shared_ptr<const SkinTable> load_map_table(const std::string& path) {
     if (!std::filesystem::exists(p))
         throw std::runtime_error("table '" + p + "' does not exist" +
                                  (path.empty() ? std::string(" (the default table)") : std::string()) +
-                                 "; bake one with `skinspace bake --config config/default.toml -o " + p +
+                                 "; bake one with `skinspace bake --config " + config_dir() + "/default.toml -o " + p +
                                  "` (or a smaller config for a quick test table), or pass --table FILE");
     return std::make_shared<const SkinTable>(read_table(p, TableReadOptions{false}));
 }

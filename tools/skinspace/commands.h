@@ -11,5 +11,7 @@ void add_simulate_command(CLI::App& app);
 void add_bake_command(CLI::App& app);
 void add_merge_command(CLI::App& app);  // in cmd_bake.cpp
 void add_info_command(CLI::App& app);
+void add_forward_command(CLI::App& app);
+void add_invert_command(CLI::App& app);
 
 }  // namespace skinspace::cli

@@ -17,6 +17,8 @@ int main(int argc, char** argv) {
     skinspace::cli::add_bake_command(app);
     skinspace::cli::add_merge_command(app);
     skinspace::cli::add_info_command(app);
+    skinspace::cli::add_forward_command(app);
+    skinspace::cli::add_invert_command(app);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
