@@ -27,6 +27,13 @@ std::vector<std::string> split(const std::string& line) {
     return out;
 }
 
+std::string number_text(double v) {
+    std::ostringstream s;
+    s.precision(9);
+    s << v;
+    return s.str();
+}
+
 [[noreturn]] void fail(const std::string& path, int line, int col, const std::string& what) {
     throw std::runtime_error(path + ":" + std::to_string(line) + ":" + std::to_string(col) +
                              ": " + what);
@@ -95,7 +102,7 @@ CsvTable parse_csv_table(const std::string& text, const std::string& path,
                 if (options.require_increasing_x && !t.x.empty() && !(v > t.x.back()))
                     fail(path, line_no, 1,
                          t.names[0] + " " + cells[0] + " does not increase (previous row " +
-                             std::to_string(t.x.back()) + "); rows must be sorted, no duplicates");
+                             number_text(t.x.back()) + "); rows must be sorted, no duplicates");
                 t.x.push_back(v);
             } else {
                 t.columns[j - 1].push_back(v);
