@@ -3,7 +3,6 @@
 // exact 5 nm CIE sum, the batch API, and the errors.
 #include <gtest/gtest.h>
 
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -202,17 +201,14 @@ TEST(ColorMatcher, BatchEqualsSingleAndFloatIsClose) {
     }
 }
 
-TEST(ColorMatcher, BatchThroughputIsADotProduct) {
-    // Not a benchmark: prints the cost so a regression to per-spectrum integration is visible.
+TEST(ColorMatcher, BatchOfGreySpectraHasTheirReflectanceAsY) {
+    // Speed is measured in tools/bench/color_bench.cpp; here only the batch result.
     const std::vector<double> g = uniform_grid_nm(380, 1000, 2);
     const ColorMatcher m(g, "D65", "2");
-    const Eigen::MatrixXf spectra = Eigen::MatrixXf::Constant(20000, Eigen::Index(g.size()), 0.5f);
-    const auto t0 = std::chrono::steady_clock::now();
+    const Eigen::MatrixXf spectra = Eigen::MatrixXf::Constant(2000, Eigen::Index(g.size()), 0.5f);
     const Eigen::MatrixX3f xyz = m.xyz(spectra);
-    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::printf("[ figure   ] 20000 spectra x %zu samples -> XYZ in %.2f ms (%.1f ns/spectrum)\n",
-                g.size(), s * 1e3, s * 1e9 / 20000.0);
-    EXPECT_NEAR(xyz(19999, 1), 0.5f, 1e-5f);
+    EXPECT_NEAR(xyz(1999, 1), 0.5f, 1e-5f);
+    EXPECT_NEAR(xyz(0, 0), 0.5f * float(m.white_xyz()(0)), 1e-5f);
 }
 
 TEST(ColorMatcher, RulesAgreeOnMeasuredSkinSpectra) {
