@@ -45,6 +45,10 @@ ForwardMap::ForwardMap(std::shared_ptr<const SkinTable> table, ColorInterpolatio
         m_u_min[d] = a.u_min();
         m_u_max[d] = a.u_max();
         m_step[d] = (m_u_max[d] - m_u_min[d]) / (a.nodes - 1);
+        m_inv_step[d] = 1.0 / m_step[d];
+        m_min[d] = a.min;
+        m_max[d] = a.max;
+        m_warp[d] = a.warp;
     }
     m_stride[kParamCount - 1] = 1;
     for (int d = kParamCount - 2; d >= 0; --d) m_stride[d] = m_stride[d + 1] * size_t(m_nodes[d + 1]);
@@ -53,6 +57,7 @@ ForwardMap::ForwardMap(std::shared_ptr<const SkinTable> table, ColorInterpolatio
         for (int d = 0; d < kParamCount; ++d)
             if (c & (1 << d)) off += m_stride[d];
         m_corner_offset[c] = off;
+        if (c < 16) m_corner4[c] = 4 * off;
     }
     if (t.xyz.size() != 3 * n)
         throw std::invalid_argument("ForwardMap: table xyz has " + std::to_string(t.xyz.size()) +
@@ -68,15 +73,17 @@ ForwardMap::ForwardMap(std::shared_ptr<const SkinTable> table, ColorInterpolatio
     } else if (t.full_spectra.size() != n * W) {
         throw std::invalid_argument("ForwardMap: full spectra do not match nodes x wavelengths");
     }
-    m_color.resize(3 * n);
-    for (size_t i = 0; i < 3 * n; ++i) {
-        double v = t.xyz[i];
-        m_color[i] = m_interpolation == ColorInterpolation::log_xyz
-                         ? float(std::log(std::max(v, kXyzFloor)))
-                         : float(v);
-    }
+    m_color.assign(4 * n, 0.0f);
+    for (size_t i = 0; i < n; ++i)
+        for (size_t k = 0; k < 3; ++k) {
+            double v = t.xyz[3 * i + k];
+            m_color[4 * i + k] = m_interpolation == ColorInterpolation::log_xyz
+                                     ? float(std::log(std::max(v, kXyzFloor)))
+                                     : float(v);
+        }
     // The table's colours are D65 / 2-degree (skin_table.h); Lab uses the same realised white.
     m_white = srgb_white_xyz();
+    m_xyz_to_rgb = xyz_to_linear_srgb_matrix();
 }
 
 WarpedParams ForwardMap::to_warped(const SkinParams& p) const {
@@ -126,11 +133,11 @@ Eigen::Vector3d ForwardMap::xyz_warped(const WarpedParams& u_in,
     Cell cell = locate(u);
     double v[3] = {0, 0, 0};
     double dv[kParamCount][3] = {};
-    const float* base = &m_color[3 * cell.base];
+    const float* base = &m_color[4 * cell.base];
     for (int c = 0; c < 32; ++c) {
         double a[kParamCount];
         for (int d = 0; d < kParamCount; ++d) a[d] = (c >> d & 1) ? cell.f[d] : 1.0 - cell.f[d];
-        const float* node = base + 3 * m_corner_offset[c];
+        const float* node = base + 4 * m_corner_offset[c];
         double w = a[0] * a[1] * a[2] * a[3] * a[4];
         for (int k = 0; k < 3; ++k) v[k] += w * node[k];
         if (jac) {
@@ -224,25 +231,6 @@ std::vector<double> ForwardMap::spectrum(const SkinParams& p) const {
 
 Eigen::Vector3d ForwardMap::xyz_with(const SkinParams& p, const ColorMatcher& matcher) const {
     return matcher.xyz(spectrum(p));
-}
-
-void ForwardMap::colors(const SkinParams* p, size_t n, ForwardColor* out) const {
-#pragma omp parallel for schedule(static)
-    for (long i = 0; i < long(n); ++i) out[i] = color(p[i]);
-}
-
-void ForwardMap::spectra(const SkinParams* p, size_t n, float* out, bool* clamped) const {
-    size_t W = m_table->wavelengths();
-#pragma omp parallel
-    {
-        std::vector<double> s(W);
-#pragma omp for schedule(static)
-        for (long i = 0; i < long(n); ++i) {
-            bool c = spectrum(p[i], s.data());
-            if (clamped) clamped[i] = c;
-            for (size_t l = 0; l < W; ++l) out[size_t(i) * W + l] = float(s[l]);
-        }
-    }
 }
 
 }  // namespace skinspace

@@ -24,8 +24,16 @@
 // Other illuminants / observers: compute the spectrum and pass it to a ColorMatcher built on
 // table().wavelengths_nm (xyz_with()).
 //
+// Batches: colors() and spectra() are the fast path (forward_batch.cpp): float interpolation,
+// vectorised exp / cbrt, AVX2 kernels where the CPU has it. They agree with color() /
+// spectrum(), the double reference path, to within 1e-5 relative (tests/forward/
+// forward_batch_test.cpp; on lut/default.h5, forward_batch_slowtest.cpp measures 8e-7 for XYZ
+// and 3e-6 for R). Results may differ in the last bits between CPUs with and without AVX2.
+// They clamp and flag the same way, except that clamping is decided on the parameter value rather than on u (the two differ
+// only when a value beyond a bound warps to the bound's u by rounding).
+//
 // Thread-safety: immutable after construction; every const method may be called concurrently.
-// The batch methods run an OpenMP loop over their items.
+// The batch methods run an OpenMP loop (static schedule) over their items.
 // Throws (constructor): std::invalid_argument when the table has no nodes, an axis with fewer
 // than 2 nodes, or colour / spectrum arrays of the wrong size.
 #include <array>
@@ -83,17 +91,29 @@ public:
     // XYZ under another illuminant / observer (matcher on table().wavelengths_nm).
     Eigen::Vector3d xyz_with(const SkinParams& p, const ColorMatcher& matcher) const;
 
-    // Batches (OpenMP over items). spectra: n x wavelengths() floats, row-major.
+    // Batches (fast path, see above; OpenMP over items). spectra: n x wavelengths() floats,
+    // row-major; `clamped`, when given, receives n flags.
     void colors(const SkinParams* p, size_t n, ForwardColor* out) const;
     void spectra(const SkinParams* p, size_t n, float* out, bool* clamped = nullptr) const;
+
+    static constexpr int kColorBlock = 16;  // items per vectorised step of colors()
 
 private:
     struct Cell {
         size_t base = 0;                      // node index of the lower corner
         std::array<double, kParamCount> f{};  // fraction within the cell, 0..1
     };
+    struct FastCell {
+        size_t base = 0;
+        float f[kParamCount] = {};
+        bool clamped = false;
+    };
     Cell locate(const WarpedParams& u) const;
     void spectrum_coefficients(const Cell& c, double* coef) const;
+    // Fast path (forward_batch.cpp).
+    FastCell locate_fast(const SkinParams& p) const;
+    void colors_block(const SkinParams* p, int n, ForwardColor* out) const;  // n <= kColorBlock
+    bool spectrum_fast(const SkinParams& p, float* out) const;
 
     std::shared_ptr<const SkinTable> m_table;
     ColorInterpolation m_interpolation;
@@ -101,7 +121,13 @@ private:
     std::array<int, kParamCount> m_nodes{};
     std::array<size_t, kParamCount> m_stride{};
     std::array<size_t, 32> m_corner_offset{};  // node offset of corner c (bit d = axis d upper)
-    std::vector<float> m_color;  // N x 3: ln XYZ or XYZ per node
+    std::array<double, kParamCount> m_min{}, m_max{}, m_inv_step{};  // value range; 1 / m_step
+    std::array<Warp, kParamCount> m_warp{};
+    // N x 4: ln X, ln Y, ln Z (or X, Y, Z), 0 per node, so that a node and its upper
+    // thickness neighbour are 8 contiguous floats (one AVX load in colors()).
+    std::vector<float> m_color;
+    std::array<size_t, 16> m_corner4{};  // 4 x m_corner_offset[c], c < 16 (axis 4 lower), floats
+    Eigen::Matrix3d m_xyz_to_rgb;
     std::vector<float> m_basis_t;  // W x C (transposed PCA basis, contiguous per wavelength)
     Eigen::Vector3d m_white;
 };

@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <stdexcept>
+#include <unordered_map>
 
 #include "color/ciede2000.h"
 #include "color/cielab.h"
@@ -14,15 +17,18 @@ namespace {
 // Floor of a channel before ln() in the log-RGB feature: 1e-6 is 120 dB below white, far
 // darker than any table colour, so it only keeps zero / negative inputs finite.
 constexpr double kLogFloor = 1e-6;
-// Inverse-distance weights 1 / (d^2 + eps): eps keeps an exact hit finite (feature units^2).
-constexpr double kIdwEps = 1e-8;
+// Share of the mean ln channel (log luminance) kept in the chroma feature. 0 would make the
+// search blind to brightness; a little of it prefers, among nodes of the right chromaticity,
+// those that need an occlusion near 1, and breaks ties deterministically.
+constexpr double kChromaLuminanceWeight = 0.05;
 }  // namespace
 
 KnnSpace parse_knn_space(const std::string& n) {
     if (n == "linear_rgb") return KnnSpace::linear_rgb;
     if (n == "log_rgb") return KnnSpace::log_rgb;
     if (n == "lab") return KnnSpace::lab;
-    throw std::invalid_argument("kNN space '" + n + "' is not one of: linear_rgb, log_rgb, lab");
+    if (n == "chroma") return KnnSpace::chroma;
+    throw std::invalid_argument("kNN space '" + n + "' is not one of: linear_rgb, log_rgb, lab, chroma");
 }
 
 const char* knn_space_name(KnnSpace s) {
@@ -30,6 +36,7 @@ const char* knn_space_name(KnnSpace s) {
         case KnnSpace::linear_rgb: return "linear_rgb";
         case KnnSpace::log_rgb: return "log_rgb";
         case KnnSpace::lab: return "lab";
+        case KnnSpace::chroma: return "chroma";
     }
     return "?";
 }
@@ -39,6 +46,12 @@ Eigen::Vector3f InverseMap::feature(const Eigen::Vector3d& rgb) const {
         case KnnSpace::linear_rgb: return rgb.cast<float>();
         case KnnSpace::log_rgb: return rgb.cwiseMax(kLogFloor).array().log().matrix().cast<float>();
         case KnnSpace::lab: return xyz_to_lab(linear_srgb_to_xyz(rgb), m_forward->white_xyz()).cast<float>();
+        case KnnSpace::chroma: {
+            Eigen::Vector3d l = rgb.cwiseMax(kLogFloor).array().log().matrix();
+            double m = l.mean();
+            Eigen::Vector3d f = l.array() - (1.0 - kChromaLuminanceWeight) * m;
+            return f.cast<float>();
+        }
     }
     return rgb.cast<float>();
 }
@@ -51,7 +64,12 @@ InverseMap::InverseMap(std::shared_ptr<const ForwardMap> forward, InverseOptions
     for (double o : m_options.occlusion_levels)
         if (!(o > 0 && o <= 1))
             throw std::invalid_argument("InverseMap: occlusion level " + std::to_string(o) + " outside (0, 1]");
-    if (!m_options.prior.fit_occlusion) m_options.occlusion_levels = {1.0};
+    if (!m_options.prior.fit_occlusion && m_options.knn_space == KnnSpace::chroma)
+        m_options.knn_space = KnnSpace::log_rgb;  // o = 1: the search needs the brightness
+    // Occlusion levels are for the spaces that see brightness; in chroma space every level of a
+    // node would be the same point, and the candidate's o is computed in closed form instead.
+    if (!m_options.prior.fit_occlusion || m_options.knn_space == KnnSpace::chroma)
+        m_options.occlusion_levels = {1.0};
     const SkinTable& t = m_forward->table();
     size_t n = t.nodes(), L = m_options.occlusion_levels.size();
     m_node_u.resize(n);
@@ -65,14 +83,44 @@ InverseMap::InverseMap(std::shared_ptr<const ForwardMap> forward, InverseOptions
         }
     }
     std::vector<float> pts(3 * n * L);
+    m_node_ln_mean.resize(n);
+    m_node_value.resize(kParamCount * n);
+    for (size_t node = 0; node < n; ++node) {
+        auto a = params_to_array(m_forward->from_warped(m_node_u[node]));
+        for (int d = 0; d < kParamCount; ++d) m_node_value[kParamCount * node + d] = a[d];
+    }
     for (size_t node = 0; node < n; ++node) {
         Eigen::Vector3d rgb(t.rgb_linear[3 * node], t.rgb_linear[3 * node + 1], t.rgb_linear[3 * node + 2]);
+        m_node_ln_mean[node] = float(rgb.cwiseMax(kLogFloor).array().log().mean());
         for (size_t j = 0; j < L; ++j) {
             Eigen::Vector3f f = feature(m_options.occlusion_levels[j] * rgb);
             for (int c = 0; c < 3; ++c) pts[3 * (node * L + j) + c] = f[c];
         }
     }
     m_index = std::make_unique<KnnIndex>(std::move(pts));
+
+    // Start grid: melanin x blood at the prior's centre for the other three, indexed by
+    // chromaticity (ln RGB minus its mean), so the start of the staged fit is found by the
+    // colour's chromaticity alone, the same way for every colour.
+    FitVector c = prior_center(*m_forward, m_options.prior);
+    std::vector<float> spts;
+    for (int i = 0; i < kStartGrid; ++i)
+        for (int j = 0; j < kStartGrid; ++j) {
+            FitVector x = c;
+            x[0] = m_forward->u_min(0) + (m_forward->u_max(0) - m_forward->u_min(0)) * i / (kStartGrid - 1);
+            x[2] = m_forward->u_min(2) + (m_forward->u_max(2) - m_forward->u_min(2)) * j / (kStartGrid - 1);
+            WarpedParams u;
+            for (int d = 0; d < kParamCount; ++d) u[d] = x[d];
+            Eigen::Vector3d xyz = m_forward->xyz_warped(u);
+            Eigen::Vector3d l = xyz_to_linear_srgb(xyz).cwiseMax(kLogFloor).array().log().matrix();
+            double m = l.mean();
+            for (int k = 0; k < 3; ++k) spts.push_back(float(l[k] - m));
+            x[kParamCount] = 0;
+            m_start_x.push_back(x);
+            m_start_xyz.push_back(xyz);
+            m_start_ln_mean.push_back(m);
+        }
+    m_start_index = std::make_unique<KnnIndex>(std::move(spts));
 }
 
 InverseResult InverseMap::finish(const Eigen::Vector3d& rgb, const Eigen::Vector3d& lab_target,
@@ -108,8 +156,7 @@ void InverseMap::add_uncertainty(const Eigen::Vector3d& xyz_target, const Eigen:
                        : 1.0;
         double de = ciede2000(xyz_to_lab(o * xyz, m_forward->white_xyz()), lab_target);
         double w = std::exp(-0.5 * de * de / (m_options.uncertainty_de00 * m_options.uncertainty_de00));
-        SkinParams p = m_forward->from_warped(m_node_u[node]);
-        auto a = params_to_array(p);
+        const double* a = &m_node_value[kParamCount * node];
         for (int d = 0; d < kParamCount; ++d) {
             s1[d] += w * a[d];
             s2[d] += w * a[d] * a[d];
@@ -134,6 +181,58 @@ void InverseMap::add_uncertainty(const Eigen::Vector3d& xyz_target, const Eigen:
     }
 }
 
+FitVector InverseMap::select_start(const Eigen::Vector3d& rgb, const Eigen::Vector3d& lab_target,
+                                   const size_t* idx, size_t k) const {
+    const SkinTable& t = m_forward->table();
+    const FitPrior& prior = m_options.prior;
+    double ln_o_min = prior.fit_occlusion ? std::log(prior.min_occlusion) : 0.0;
+    double ln_q = rgb.cwiseMax(kLogFloor).array().log().mean();
+    FitVector best = FitVector::Zero();
+    double best_cost = INFINITY;
+    for (size_t i = 0; i < k; ++i) {
+        size_t node = node_of(idx[i]);
+        FitVector x;
+        for (int d = 0; d < kParamCount; ++d) x[d] = m_node_u[node][d];
+        // Least-squares grey factor in ln RGB, clamped to the box of ln o.
+        x[kParamCount] = std::clamp(ln_q - double(m_node_ln_mean[node]), ln_o_min, 0.0);
+        Eigen::Vector3d xyz(t.xyz[3 * node], t.xyz[3 * node + 1], t.xyz[3 * node + 2]);
+        double c = (xyz_to_lab(std::exp(x[kParamCount]) * xyz, m_forward->white_xyz()) - lab_target).squaredNorm() +
+                   prior_cost(*m_forward, prior, x);
+        // Strict <: on a tie the nearer neighbour (lower rank) wins, deterministically.
+        if (c < best_cost) {
+            best_cost = c;
+            best = x;
+        }
+    }
+    return best;
+}
+
+FitVector InverseMap::grid_start(const Eigen::Vector3d& rgb, const Eigen::Vector3d& lab_target) const {
+    const FitPrior& prior = m_options.prior;
+    Eigen::Vector3d l = rgb.cwiseMax(kLogFloor).array().log().matrix();
+    double ln_q = l.mean();
+    Eigen::Vector3f q = (l.array() - ln_q).matrix().cast<float>();
+    constexpr size_t kStartK = 4;
+    size_t idx[kStartK];
+    float dist_sqr[kStartK];
+    size_t k = m_start_index->knn(q.data(), kStartK, idx, dist_sqr);
+    double ln_o_min = prior.fit_occlusion ? std::log(prior.min_occlusion) : 0.0;
+    FitVector best = m_start_x[idx[0]];
+    double best_cost = INFINITY;
+    for (size_t i = 0; i < k; ++i) {
+        FitVector x = m_start_x[idx[i]];
+        x[kParamCount] = std::clamp(ln_q - m_start_ln_mean[idx[i]], ln_o_min, 0.0);
+        double c = (xyz_to_lab(std::exp(x[kParamCount]) * m_start_xyz[idx[i]], m_forward->white_xyz()) - lab_target)
+                       .squaredNorm() +
+                   prior_cost(*m_forward, prior, x);
+        if (c < best_cost) {  // strict <: ties go to the nearer chromaticity, deterministically
+            best_cost = c;
+            best = x;
+        }
+    }
+    return best;
+}
+
 InverseResult InverseMap::invert(const Eigen::Vector3d& rgb) const {
     if (!rgb.allFinite()) {
         InverseResult r;
@@ -145,31 +244,72 @@ InverseResult InverseMap::invert(const Eigen::Vector3d& rgb) const {
     }
     Eigen::Vector3d xyz = linear_srgb_to_xyz(rgb);
     Eigen::Vector3d lab = xyz_to_lab(xyz, m_forward->white_xyz());
-    Eigen::Vector3f q = feature(rgb);
+    FitResult fit = refine_fit(*m_forward, lab, grid_start(rgb, lab), m_options.prior, m_options.max_iterations);
+    bool fallback = !(ciede2000(fit.lab, lab) <= m_options.fallback_de00);
     constexpr size_t kMaxK = 64;
     size_t idx[kMaxK];
-    float dist_sqr[kMaxK];
-    size_t k = m_index->knn(q.data(), std::min<size_t>(size_t(m_options.k), kMaxK), idx, dist_sqr);
-    FitVector x0 = FitVector::Zero();
-    double wsum = 0;
-    for (size_t i = 0; i < k; ++i) {
-        double w = 1.0 / (double(dist_sqr[i]) + kIdwEps);
-        const WarpedParams& u = m_node_u[node_of(idx[i])];
-        for (int d = 0; d < kParamCount; ++d) x0[d] += w * u[d];
-        x0[kParamCount] += w * std::log(occlusion_of(idx[i]));
-        wsum += w;
+    size_t k = 0;
+    if (fallback || m_options.uncertainty) {
+        Eigen::Vector3f q = feature(rgb);
+        float dist_sqr[kMaxK];
+        k = m_index->knn(q.data(), std::min<size_t>(size_t(m_options.k), kMaxK), idx, dist_sqr);
     }
-    x0 /= wsum;
-    FitResult fit = refine_fit(*m_forward, lab, x0, m_options.prior, m_options.max_iterations);
+    if (fallback) {
+        // The grid start did not reach the colour: start from the best table node
+        // (its own eumelanin ratio, oxygenation and thickness), all six free from the start.
+        FitPrior p = m_options.prior;
+        p.staged = false;
+        FitResult f2 = refine_fit(*m_forward, lab, select_start(rgb, lab, idx, k), p, m_options.max_iterations);
+        if (f2.cost < fit.cost) fit = f2;
+    }
     InverseResult r = finish(rgb, lab, fit, true);
     if (m_options.uncertainty) add_uncertainty(xyz, lab, idx, k, r);
     return r;
 }
 
 void InverseMap::invert_batch(const float* rgb, size_t n, InverseResult* out) const {
+    // A texture has far fewer distinct colours than pixels: invert each distinct colour (exact
+    // float bits) once and copy. The serial hash pass costs ~0.1 us a pixel (1M pixels of 2000
+    // colours: 5.4M pixels/s all told, inverse_closure_tool), against ~30 us an inversion.
+    if (n >= (size_t(1) << 32)) {  // beyond 32-bit pixel indices: no dedup
 #pragma omp parallel for schedule(dynamic, 256)
-    for (long i = 0; i < long(n); ++i)
+        for (long long i = 0; i < (long long)n; ++i)
+            out[i] = invert(Eigen::Vector3d(rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2]));
+        return;
+    }
+    std::vector<uint32_t> first(n);  // index of the first pixel of the same colour
+    std::vector<uint32_t> unique;
+    {
+        struct Key {
+            uint32_t c[3];
+            bool operator==(const Key& o) const { return c[0] == o.c[0] && c[1] == o.c[1] && c[2] == o.c[2]; }
+        };
+        struct Hash {
+            size_t operator()(const Key& k) const {
+                uint64_t h = k.c[0] * 0x9E3779B97F4A7C15ull;
+                h ^= (h >> 29) + k.c[1] * 0xBF58476D1CE4E5B9ull;
+                h ^= (h >> 31) + k.c[2] * 0x94D049BB133111EBull;
+                return size_t(h ^ (h >> 32));
+            }
+        };
+        std::unordered_map<Key, uint32_t, Hash> seen;
+        seen.reserve(std::min<size_t>(n, 1 << 20));
+        for (size_t i = 0; i < n; ++i) {
+            Key key;
+            std::memcpy(key.c, rgb + 3 * i, sizeof key.c);
+            auto [it, inserted] = seen.emplace(key, uint32_t(i));
+            if (inserted) unique.push_back(uint32_t(i));
+            first[i] = it->second;
+        }
+    }
+#pragma omp parallel for schedule(dynamic, 64)
+    for (long j = 0; j < long(unique.size()); ++j) {
+        size_t i = unique[size_t(j)];
         out[i] = invert(Eigen::Vector3d(rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2]));
+    }
+#pragma omp parallel for schedule(static)
+    for (long i = 0; i < long(n); ++i)
+        if (first[size_t(i)] != uint32_t(i)) out[i] = out[first[size_t(i)]];
 }
 
 }  // namespace skinspace

@@ -3,15 +3,22 @@
 // parameters and an occlusion o in (0, 1] with rgb = o * albedo(params).
 //
 // Pipeline per colour:
-//   1. kNN (KnnIndex, exact) over the table's node colours, each node entered at several
-//      occlusion levels (o * albedo for o in occlusion_levels), in the feature space
-//      `knn_space` (log linear sRGB by default: occlusion is then a pure shift along (1,1,1)
-//      and distances are relative, like the eye's; the comparison with linear RGB and CIELAB
-//      is in the closing note of issue 4, measured with inverse_closure_tool);
-//   2. start = inverse-distance-weighted mean of the k neighbours' (u, ln o), u the warped
-//      coordinates of grid.h;
-//   3. bounded Levenberg-Marquardt through the ForwardMap (refine.h: the perceptual error and
-//      the prior that splits melanin from occlusion, with its weights in InverseOptions::prior).
+//   1. start: the colour's chromaticity (ln RGB minus its mean, blind
+//      to a grey factor) is looked up among a 64 x 64 melanin x blood grid at the prior's
+//      eumelanin ratio, oxygenation and thickness; of its 4 nearest, the one with the least
+//      cost (colour after the closed-form grey factor o = exp(mean ln(rgb / rgb_node)), plus
+//      the prior) is the start. The same lookup for every colour, so the start is a
+//      deterministic function of the chromaticity;
+//   2. bounded Levenberg-Marquardt through the ForwardMap (refine.h), first melanin, blood, o,
+//      then all six, minimising the perceptual error plus the prior that splits melanin from
+//      occlusion (weights, centre and typical-skin wall in InverseOptions::prior);
+//   3. fallback, when that leaves more than fallback_de00 (dE00): exact kNN (KnnIndex) over the
+//      table's node colours in `knn_space` (chroma by default; linear_rgb, log_rgb and lab
+//      enter each node at every occlusion level o * albedo, o in occlusion_levels; the
+//      comparison is in the closing note of issue 4, measured with inverse_closure_tool); of
+//      the k neighbours the one of least cost (as in 1) starts an unstaged fit, and the lower
+//      final cost wins;
+// The kNN also feeds the uncertainty below (when on).
 // Output: parameters, occlusion, residual CIEDE2000 between the fitted and the input colour,
 // in_gamut = (input valid and residual < in_gamut_de00), and per-parameter uncertainty: the
 // spread (weighted standard deviation, natural units) of the k neighbours, each with its
@@ -24,7 +31,9 @@
 // in_gamut is 0. Never throws for a colour; the fit is bounded, so it never leaves the ranges.
 //
 // Thread-safety: immutable after construction; invert() is const and safe from any number of
-// threads (see KnnIndex). invert_batch() runs OpenMP over the colours.
+// threads (see KnnIndex). invert_batch() inverts each distinct colour (exact float bits; a
+// texture has far fewer distinct colours than pixels) once, OpenMP over the distinct colours,
+// and copies the result to the repeats.
 // Throws (constructor): std::invalid_argument for bad options (k < 1, empty occlusion levels,
 // levels outside (0, 1]).
 #include <array>
@@ -40,19 +49,23 @@
 
 namespace skinspace {
 
-enum class KnnSpace { linear_rgb, log_rgb, lab };
-KnnSpace parse_knn_space(const std::string& name);  // "linear_rgb" | "log_rgb" | "lab"
+enum class KnnSpace { linear_rgb, log_rgb, lab, chroma };
+// "linear_rgb" | "log_rgb" | "lab" | "chroma"
+KnnSpace parse_knn_space(const std::string& name);
 const char* knn_space_name(KnnSpace s);
 
 constexpr double kInvalidResidual = 1000.0;  // residual reported for a non-finite input
 
 struct InverseOptions {
-    KnnSpace knn_space = KnnSpace::log_rgb;
+    KnnSpace knn_space = KnnSpace::chroma;
     int k = 8;
     std::vector<double> occlusion_levels = {1.0, 0.8, 0.64, 0.5, 0.4, 0.3};
     FitPrior prior;
-    int max_iterations = 30;
+    int max_iterations = 8;  // per stage of the fit (closure p99 0.06 at 12, 0.12 at 6; cost ~linear)
     double in_gamut_de00 = 1.0;
+    // When the fit from the start grid leaves more than this (dE00), it is redone from the best
+    // table node and the lower cost kept.
+    double fallback_de00 = 0.3;
     bool uncertainty = true;
     double uncertainty_de00 = 1.0;
 };
@@ -90,6 +103,9 @@ public:
 private:
     InverseResult finish(const Eigen::Vector3d& rgb, const Eigen::Vector3d& lab_target,
                          const FitResult& fit, bool valid) const;
+    FitVector grid_start(const Eigen::Vector3d& rgb, const Eigen::Vector3d& lab_target) const;
+    FitVector select_start(const Eigen::Vector3d& rgb, const Eigen::Vector3d& lab_target, const size_t* idx,
+                           size_t k) const;
     void add_uncertainty(const Eigen::Vector3d& xyz_target, const Eigen::Vector3d& lab_target,
                          const size_t* idx, size_t k, InverseResult& r) const;
 
@@ -97,6 +113,14 @@ private:
     InverseOptions m_options;
     std::unique_ptr<KnnIndex> m_index;
     std::vector<WarpedParams> m_node_u;  // warped coordinates per node
+    std::vector<float> m_node_ln_mean;   // mean ln linear sRGB channel per node
+    std::vector<double> m_node_value;    // natural parameter values per node (N x 5)
+    // Start grid of the staged fit (kStartGrid^2 melanin x blood points, rest at the prior).
+    static constexpr int kStartGrid = 64;
+    std::unique_ptr<KnnIndex> m_start_index;  // chromaticity of each point
+    std::vector<FitVector> m_start_x;
+    std::vector<Eigen::Vector3d> m_start_xyz;
+    std::vector<double> m_start_ln_mean;
 };
 
 }  // namespace skinspace

@@ -148,13 +148,52 @@ RgbCsv read_rgb_csv(const std::string& path) {
     return in;
 }
 
-std::string invert_csv(const InverseMap& inverse, const RgbCsv& in, const std::vector<float>& rgb_working) {
-    const size_t n = in.rgb.size() / 3;
+namespace {
+
+void check_working(const RgbCsv& in, const std::vector<float>& rgb_working) {
     if (rgb_working.size() != in.rgb.size())
         throw std::invalid_argument("invert_csv: " + std::to_string(rgb_working.size()) +
                                     " working-space values for " + std::to_string(in.rgb.size()) + " inputs");
-    std::vector<InverseResult> res(n);
-    inverse.invert_batch(rgb_working.data(), n, res.data());
+}
+
+std::string results_csv(const RgbCsv& in, const std::vector<InverseResult>& res);
+
+}  // namespace
+
+std::string invert_csv(const InverseMap& inverse, const RgbCsv& in, const std::vector<float>& rgb_working) {
+    check_working(in, rgb_working);
+    std::vector<InverseResult> res(in.rgb.size() / 3);
+    inverse.invert_batch(rgb_working.data(), res.size(), res.data());
+    return results_csv(in, res);
+}
+
+std::string invert_csv(const InverseMap& inverse, const RgbCache& cache, CacheRefine refine, const RgbCsv& in,
+                       const std::vector<float>& rgb_working) {
+    check_working(in, rgb_working);
+    std::vector<InverseResult> res(in.rgb.size() / 3);
+    cache.invert_batch(inverse, rgb_working.data(), res.size(), res.data(), refine, true);
+    return results_csv(in, res);
+}
+
+RgbCache load_or_build_cache(const InverseMap& inverse, const std::string& table_path) {
+    const std::string p = cache_path_for(table_path.empty() ? default_table_path() : table_path);
+    if (std::filesystem::exists(p)) return RgbCache::load(p, inverse.forward().table());
+    // A one-off cache for one CSV: coarse and without continuation passes, so it costs seconds;
+    // the refinement of untrusted cells keeps the output accurate.
+    RgbCacheOptions o;
+    o.resolution = 32;
+    o.continuation_passes = 0;
+    std::fprintf(stderr,
+                 "skinspace: note: no RGB cache '%s'; building a coarse one (%d^3) in memory (build and save "
+                 "the full one with `skinspace build-cache%s%s`)\n",
+                 p.c_str(), o.resolution, table_path.empty() ? "" : " --table ", table_path.c_str());
+    return RgbCache::build(inverse, o);
+}
+
+namespace {
+
+std::string results_csv(const RgbCsv& in, const std::vector<InverseResult>& res) {
+    const size_t n = res.size();
     // Echo the cells as read (double), not the float copy.
     const std::vector<double>* col[3] = {&csv_column(in.table, "r"), &csv_column(in.table, "g"),
                                          &csv_column(in.table, "b")};
@@ -189,5 +228,7 @@ std::string invert_csv(const InverseMap& inverse, const RgbCsv& in, const std::v
     }
     return s;
 }
+
+}  // namespace
 
 }  // namespace skinspace

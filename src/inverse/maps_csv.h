@@ -27,6 +27,7 @@
 
 #include "core/csv_table.h"
 #include "inverse/inverse_map.h"
+#include "inverse/rgb_cache.h"
 
 namespace skinspace {
 
@@ -59,5 +60,13 @@ RgbCsv read_rgb_csv(const std::string& path);
 // The output CSV text of `skinspace invert`. rgb_working: n x 3 linear sRGB (the input
 // converted to kWorkingColorSpace); the r,g,b columns echo in.rgb.
 std::string invert_csv(const InverseMap& inverse, const RgbCsv& in, const std::vector<float>& rgb_working);
+// The same table by the RGB cache (`--method cache`): RgbCache::invert_batch with FLANN fallback
+// for colours the cache misses; `refine`: when the fit runs from the interpolated start.
+std::string invert_csv(const InverseMap& inverse, const RgbCache& cache, CacheRefine refine, const RgbCsv& in,
+                       const std::vector<float>& rgb_working);
+// The cache for `--method cache`: `<table>.cache` (cache_path_for) when it exists (loaded, and
+// refused when built from another table), else a coarse one (32^3, no continuation) built in
+// memory with a note on stderr.
+RgbCache load_or_build_cache(const InverseMap& inverse, const std::string& table_path);
 
 }  // namespace skinspace

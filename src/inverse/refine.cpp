@@ -11,14 +11,23 @@ namespace skinspace {
 
 namespace {
 
-constexpr int kPriorRows = kFitDims;  // one per variable
+constexpr int kPriorRows = 2 * kFitDims;  // per variable: pull to the centre, typical-range wall
 constexpr int kRows = 3 + kPriorRows;
 using Residual = Eigen::Matrix<double, kRows, 1>;
 using Jacobian = Eigen::Matrix<double, kRows, kFitDims>;
+using FreeMask = std::array<bool, kFitDims>;
+
+// Variables of the first stage: melanin (axis 0), blood (axis 2), ln o.
+constexpr FreeMask kStageOne = {true, false, true, false, false, true};
+constexpr FreeMask kAll = {true, true, true, true, true, true};
 
 struct Box {
     FitVector lo, hi, span, center, sqrt_w;
+    FitVector typical_lo, typical_hi, sqrt_w_out;
 };
+
+// Distance of x outside [lo, hi] (signed; 0 inside).
+inline double excess(double x, double lo, double hi) { return x < lo ? x - lo : (x > hi ? x - hi : 0.0); }
 
 Box make_box(const ForwardMap& f, const FitPrior& prior) {
     Box b;
@@ -28,12 +37,22 @@ Box make_box(const ForwardMap& f, const FitPrior& prior) {
         b.span[d] = b.hi[d] - b.lo[d];
         b.center[d] = std::clamp(warp_forward(f.table().grid.axes[d].warp, prior.center_value[d]), b.lo[d], b.hi[d]);
         b.sqrt_w[d] = std::sqrt(prior.weight[d]);
+        const Warp w = f.table().grid.axes[d].warp;
+        b.typical_lo[d] = std::clamp(warp_forward(w, prior.typical_min[d]), b.lo[d], b.hi[d]);
+        b.typical_hi[d] = std::clamp(warp_forward(w, prior.typical_max[d]), b.typical_lo[d], b.hi[d]);
+        b.sqrt_w_out[d] = std::sqrt(prior.outside_weight);
     }
     b.lo[kParamCount] = prior.fit_occlusion ? std::log(prior.min_occlusion) : 0.0;
     b.hi[kParamCount] = 0;
     b.span[kParamCount] = 1;
-    b.center[kParamCount] = 0;
+    // A centre outside (0, 1] (or NaN) falls back to o = 1.
+    double oc = prior.occlusion_center > 0 && prior.occlusion_center <= 1 ? prior.occlusion_center : 1.0;
+    b.center[kParamCount] = std::clamp(std::log(oc), b.lo[kParamCount], 0.0);
     b.sqrt_w[kParamCount] = std::sqrt(prior.occlusion_weight);
+    double tmin = prior.typical_min_occlusion > 0 ? prior.typical_min_occlusion : prior.min_occlusion;
+    b.typical_lo[kParamCount] = std::clamp(std::log(tmin), b.lo[kParamCount], 0.0);
+    b.typical_hi[kParamCount] = 0;
+    b.sqrt_w_out[kParamCount] = std::sqrt(prior.outside_weight);
     return b;
 }
 
@@ -47,38 +66,74 @@ double evaluate(const ForwardMap& f, const Box& b, const Eigen::Vector3d& target
     Eigen::Vector3d xyz = o * albedo;
     lab = xyz_to_lab(xyz, f.white_xyz());
     r.head<3>() = lab - target;
-    for (int d = 0; d < kFitDims; ++d) r[3 + d] = b.sqrt_w[d] * (x[d] - b.center[d]) / b.span[d];
+    for (int d = 0; d < kFitDims; ++d) {
+        r[3 + d] = b.sqrt_w[d] * (x[d] - b.center[d]) / b.span[d];
+        r[3 + kFitDims + d] = b.sqrt_w_out[d] * excess(x[d], b.typical_lo[d], b.typical_hi[d]) / b.span[d];
+    }
     if (J) {
         Eigen::Matrix3d L = lab_jacobian(xyz, f.white_xyz());
         J->setZero();
         J->block<3, kParamCount>(0, 0) = L * (o * dx_du);
         J->block<3, 1>(0, kParamCount) = L * xyz;  // d(o X)/d ln o = o X
-        for (int d = 0; d < kFitDims; ++d) (*J)(3 + d, d) = b.sqrt_w[d] / b.span[d];
+        for (int d = 0; d < kFitDims; ++d) {
+            (*J)(3 + d, d) = b.sqrt_w[d] / b.span[d];
+            if (excess(x[d], b.typical_lo[d], b.typical_hi[d]) != 0)
+                (*J)(3 + kFitDims + d, d) = b.sqrt_w_out[d] / b.span[d];
+        }
     }
     return r.squaredNorm();
 }
 
-}  // namespace
+// Solves M s = rhs for a symmetric positive definite 6 x 6 M (the damped normal matrix:
+// J^T J plus a positive diagonal) by an unrolled Cholesky; false if M is not positive definite
+// to working precision (the caller then damps more).
+bool cholesky_solve(const Eigen::Matrix<double, kFitDims, kFitDims>& M, const FitVector& rhs, FitVector& s) {
+    double L[kFitDims][kFitDims] = {};
+    for (int i = 0; i < kFitDims; ++i) {
+        for (int j = 0; j <= i; ++j) {
+            double v = M(i, j);
+            for (int k = 0; k < j; ++k) v -= L[i][k] * L[j][k];
+            if (i == j) {
+                if (!(v > 0)) return false;
+                L[i][i] = std::sqrt(v);
+            } else {
+                L[i][j] = v / L[j][j];
+            }
+        }
+    }
+    double y[kFitDims];
+    for (int i = 0; i < kFitDims; ++i) {
+        double v = rhs[i];
+        for (int k = 0; k < i; ++k) v -= L[i][k] * y[k];
+        y[i] = v / L[i][i];
+    }
+    for (int i = kFitDims - 1; i >= 0; --i) {
+        double v = y[i];
+        for (int k = i + 1; k < kFitDims; ++k) v -= L[k][i] * s[k];
+        s[i] = v / L[i][i];
+    }
+    return true;
+}
 
-FitResult refine_fit(const ForwardMap& f, const Eigen::Vector3d& target, const FitVector& x0,
-                     const FitPrior& prior, int max_iterations) {
-    Box b = make_box(f, prior);
-    FitResult res;
-    res.x = x0.cwiseMax(b.lo).cwiseMin(b.hi);
-    for (int d = 0; d < kFitDims; ++d)
-        if (!std::isfinite(res.x[d])) res.x[d] = b.center[d];
-    Residual r;
-    Jacobian J;
+// LM over the variables in `free` (the others stay at res.x); res holds the start on entry.
+void lm(const ForwardMap& f, const Box& b, const Eigen::Vector3d& target, const FreeMask& free,
+        int max_iterations, FitResult& res) {
+    Residual r, r_new;
+    Jacobian J, J_new;
+    Eigen::Vector3d lab_new;
     res.cost = evaluate(f, b, target, res.x, r, &J, res.lab);
-    double lambda = 1e-3;
+    // Damping of Nielsen (1999): lambda follows the gain ratio, nu doubles on each rejection.
+    double lambda = 1e-4, nu = 2;
     for (int it = 0; it < max_iterations; ++it) {
-        res.iterations = it + 1;
-        FitVector g = J.transpose() * r;
-        Eigen::Matrix<double, kFitDims, kFitDims> A = J.transpose() * J;
-        // Freeze variables pinned at a bound with the descent direction pointing out of the box.
-        std::array<bool, kFitDims> frozen{};
+        ++res.iterations;
+        // lazyProduct: a 15-row product would otherwise take Eigen's blocked (GEMM) path.
+        FitVector g = J.transpose().lazyProduct(r);
+        Eigen::Matrix<double, kFitDims, kFitDims> A = J.transpose().lazyProduct(J);
+        // Freeze variables not in this stage, and those pinned at a bound with the descent
+        // direction pointing out of the box.
+        FreeMask frozen{};
         for (int d = 0; d < kFitDims; ++d)
-            frozen[d] = (res.x[d] <= b.lo[d] && g[d] > 0) || (res.x[d] >= b.hi[d] && g[d] < 0);
+            frozen[d] = !free[d] || (res.x[d] <= b.lo[d] && g[d] > 0) || (res.x[d] >= b.hi[d] && g[d] < 0);
         bool accepted = false;
         while (lambda < 1e10) {
             Eigen::Matrix<double, kFitDims, kFitDims> M = A;
@@ -93,24 +148,73 @@ FitResult refine_fit(const ForwardMap& f, const Eigen::Vector3d& target, const F
                     rhs[d] = 0;
                 }
             }
-            FitVector step = M.ldlt().solve(rhs);
-            FitVector x_new = (res.x + step).cwiseMax(b.lo).cwiseMin(b.hi);
-            Residual r_new;
-            Eigen::Vector3d lab_new;
-            double c_new = evaluate(f, b, target, x_new, r_new, nullptr, lab_new);
+            FitVector sol;
+            if (!cholesky_solve(M, rhs, sol)) {
+                lambda *= nu;
+                nu *= 2;
+                continue;
+            }
+            FitVector x_new = (res.x + sol).cwiseMax(b.lo).cwiseMin(b.hi);
+            FitVector step = x_new - res.x;  // after projection into the box
+            double c_new = evaluate(f, b, target, x_new, r_new, &J_new, lab_new);
+            // Decrease predicted by the linear model |r + J s|^2.
+            double predicted = -(2 * g.dot(step) + step.dot(A * step));
             if (std::isfinite(c_new) && c_new < res.cost) {
                 double gain = res.cost - c_new;
+                double rho = predicted > 0 ? gain / predicted : 0;
                 res.x = x_new;
-                res.cost = evaluate(f, b, target, res.x, r, &J, res.lab);
-                lambda = std::max(lambda / 3, 1e-9);
+                res.cost = c_new;
+                r = r_new;
+                J = J_new;
+                res.lab = lab_new;
+                double t = 2 * rho - 1;
+                lambda *= std::max(1.0 / 3, 1 - t * t * t);
+                lambda = std::max(lambda, 1e-12);
+                nu = 2;
                 accepted = true;
-                // Converged: the cost no longer moves at the 1e-10 dE^2 level.
-                if (gain < 1e-10 * (1 + res.cost)) return res;
+                // Converged: the cost no longer moves at the 1e-9 relative level, or the step
+                // is below 1e-7 of a warped axis (far below a table cell, ~0.05-0.1).
+                if (gain < 1e-9 * (1 + res.cost) || step.cwiseAbs().maxCoeff() < 1e-7) return;
                 break;
             }
-            lambda *= 4;
+            lambda *= nu;
+            nu *= 2;
         }
-        if (!accepted) break;
+        if (!accepted) return;
+    }
+}
+
+}  // namespace
+
+FitVector prior_center(const ForwardMap& f, const FitPrior& prior) { return make_box(f, prior).center; }
+
+double prior_cost(const ForwardMap& f, const FitPrior& prior, const FitVector& x) {
+    Box b = make_box(f, prior);
+    double c = 0;
+    for (int d = 0; d < kFitDims; ++d) {
+        double t = b.sqrt_w[d] * (x[d] - b.center[d]) / b.span[d];
+        double e = b.sqrt_w_out[d] * excess(x[d], b.typical_lo[d], b.typical_hi[d]) / b.span[d];
+        c += t * t + e * e;
+    }
+    return c;
+}
+
+FitResult refine_fit(const ForwardMap& f, const Eigen::Vector3d& target, const FitVector& x0,
+                     const FitPrior& prior, int max_iterations) {
+    Box b = make_box(f, prior);
+    FitResult res;
+    res.x = x0.cwiseMax(b.lo).cwiseMin(b.hi);
+    for (int d = 0; d < kFitDims; ++d)
+        if (!std::isfinite(res.x[d])) res.x[d] = b.center[d];
+    if (prior.staged) {
+        // Each stage gets the full budget: the first is cheap to converge (3 unknowns).
+        lm(f, b, target, kStageOne, max_iterations, res);
+        // The second stage only where the first left a colour error to remove: elsewhere it
+        // would trade the typical values of the other three against the occlusion prior
+        // alone, which the data cannot arbitrate.
+        if ((res.lab - target).norm() > prior.stage_two_de76) lm(f, b, target, kAll, max_iterations, res);
+    } else {
+        lm(f, b, target, kAll, max_iterations, res);
     }
     return res;
 }

@@ -2,21 +2,39 @@
 // Bounded Levenberg-Marquardt fit of (warped parameters u, ln occlusion) to a target colour
 // through the forward map: minimises
 //     |Lab(o * XYZ(u)) - Lab_target|^2                                   (dE76^2, smooth)
-//   + sum_d w_d ((u_d - c_d) / span_d)^2 + w_o (ln o)^2                  (the prior)
+//   + sum_d w_d ((u_d - c_d) / span_d)^2 + w_o (ln o - ln o_c)^2         (the prior)
+//   + sum_d w_out (dist(u_d, typical range) / span_d)^2                  (typical-skin wall)
 // over the box u in [u_min, u_max], ln o in [ln o_min, 0].
 //
 // The prior. rgb = o * albedo(p) has six unknowns for three numbers, so colours are matched by
-// a 3-D family of solutions. The prior picks one: it pulls eumelanin ratio, oxygenation and
-// thickness (the parameters that change the colour least) towards typical skin (MODEL.md),
-// leaving melanin, blood and occlusion to be fixed by the colour. Melanin darkening and
-// occlusion are then split by chromaticity (melanin darkens blue far more than red; occlusion
-// is grey); w_o (occlusion_weight) adds a pull towards o = 1 for the cases the chromaticity
-// leaves ambiguous. Weights are in dE^2 per full axis span, so with the defaults a match of the
-// colour always dominates and the prior only chooses along the family.
+// a 3-D family of solutions. The prior picks one: it pulls every parameter towards the centre
+// of typical skin (MODEL.md), a Gaussian in the warped axes, and walls off the outside of the
+// typical ranges. Melanin darkening and occlusion are split by chromaticity (melanin darkens
+// blue far more than red; occlusion is grey): with eumelanin ratio, oxygenation and thickness
+// held near typical values, melanin, blood and o are three unknowns for three numbers. The
+// occlusion term w_o (occlusion_weight) pulls ln o towards ln occlusion_center for the cases
+// the chromaticity leaves ambiguous. occlusion_center 0.8 (not 1) is the compromise measured
+// with inverse_closure_tool on lut/default.h5 (issue 4 closing note): towards 1 it favours
+// unoccluded input (o = 1: melanin error median 8 % at centre 1 vs 20 % at 0.8), towards the
+// middle of o ~ U[0.3, 1] it favours occluded input (|o error| 0.10 vs 0.08).
+// Weights are in dE^2 per full axis span (per unit ln o for w_o), so with the defaults a match
+// of the colour always dominates (a prior pull of ~1 dE^2 against colour slopes of ~50 dE per
+// span costs < 0.02 dE) and the prior only chooses along the family. Where no member of the
+// family matches the colour (lips, veins, out-of-gamut input), the colour term keeps pulling
+// and the parameters leave the typical corner as far as the residual demands.
+//
+// Staged fit (FitPrior::staged, default on): first melanin, blood and ln o alone, the other
+// three held at their start values (InverseMap starts them at the prior centre); then all six
+// from there. The first stage is square and well conditioned, so from nearby starts it lands
+// on the same solution, and the second stage needs few iterations. It does not make the
+// inverse continuous where two separate solution families match a colour (light skin with
+// occlusion vs darker skin at o = 1; issue 4 ramp): the lower cost wins there, and the winner
+// can switch between neighbouring colours.
 //
 // Bounds: projected steps, with variables at a bound whose gradient points outwards frozen
-// for that step, so an iterate never leaves the box (a test checks it).
-// Pure function of its inputs; thread-safe.
+// for that step, so an iterate never leaves the box (a test checks it). A non-finite start
+// coordinate is replaced by the prior centre.
+// Pure function of its inputs; thread-safe; no heap allocation.
 #include <array>
 
 #include <Eigen/Core>
@@ -29,11 +47,21 @@ constexpr int kFitDims = kParamCount + 1;  // u (5) and ln o
 using FitVector = Eigen::Matrix<double, kFitDims, 1>;
 
 struct FitPrior {
-    std::array<double, kParamCount> center_value = {0.1, 0.74, 0.02, 0.75, 120};  // natural units
-    std::array<double, kParamCount> weight = {1e-3, 1.0, 1e-3, 1.0, 1.0};         // dE^2 per span^2
-    double occlusion_weight = 0.1;   // dE^2 per (ln o)^2
+    std::array<double, kParamCount> center_value = {0.1, 0.74, 0.03, 0.75, 130};  // natural units
+    std::array<double, kParamCount> weight = {0.3, 0.3, 0.3, 0.3, 0.3};            // dE^2 per span^2
+    double occlusion_weight = 0.1;   // dE^2 per (ln o - ln occlusion_center)^2
+    double occlusion_center = 0.8;   // o the prior pulls towards, in (0, 1]
     double min_occlusion = 1e-3;     // lower bound of o
     bool fit_occlusion = true;       // false: o fixed at 1
+    bool staged = true;              // melanin, blood, o first (see above)
+    double stage_two_de76 = 0.0;     // staged: second stage only if stage one left more (dE76)
+    // Typical skin (MODEL.md) and the wall around it: outside [typical_min, typical_max] the
+    // cost grows by outside_weight (dE^2 per span^2) times the squared distance out, so a
+    // solution leaves the typical corner only where the colour cannot be matched inside it.
+    std::array<double, kParamCount> typical_min = {0.005, 0.70, 0.001, 0.6, 50};
+    std::array<double, kParamCount> typical_max = {0.43, 0.78, 0.2, 0.9, 250};
+    double typical_min_occlusion = 0.1;
+    double outside_weight = 30;
 };
 
 struct FitResult {
@@ -42,6 +70,11 @@ struct FitResult {
     double cost = 0;
     int iterations = 0;
 };
+
+// The prior's centre in fit coordinates (warped, ln o), clamped into the box.
+FitVector prior_center(const ForwardMap& forward, const FitPrior& prior);
+// The prior term of the cost at x (dE^2).
+double prior_cost(const ForwardMap& forward, const FitPrior& prior, const FitVector& x);
 
 FitResult refine_fit(const ForwardMap& forward, const Eigen::Vector3d& lab_target, const FitVector& x0,
                      const FitPrior& prior, int max_iterations = 30);

@@ -287,13 +287,41 @@ TEST_F(MapsCli, UnknownColourSpaceAndMethodAreClearErrors) {
     EXPECT_NE(r.err.find("'Linear Rec.907'"), std::string::npos) << r.err;
     EXPECT_NE(r.err.find("'Linear Rec.709 (sRGB)'"), std::string::npos) << "lists the valid names: " << r.err;
     EXPECT_NE(r.err.find("'ACEScg'"), std::string::npos) << r.err;
-    for (const char* m : {"cache", "mlp"}) {
-        r = cli("invert --method " + std::string(m) + " --rgb-csv " + q(in) + " -o " + q(out));
-        EXPECT_EQ(r.exit_code, 1);
-        EXPECT_NE(r.err.find("--method " + std::string(m) + " is not available yet; use --method flann"),
-                  std::string::npos) << r.err;
-    }
+    r = cli("invert --method mlp --rgb-csv " + q(in) + " -o " + q(out));
+    EXPECT_EQ(r.exit_code, 1);
+    EXPECT_NE(r.err.find("--method mlp is not available yet; use --method flann"), std::string::npos) << r.err;
+    r = cli("invert --method hsv --rgb-csv " + q(in) + " -o " + q(out));
+    EXPECT_EQ(r.exit_code, 1);
+    EXPECT_NE(r.err.find("not one of: flann, cache"), std::string::npos) << r.err;
     EXPECT_FALSE(fs::exists(out));
+}
+
+TEST_F(MapsCli, InvertByCacheBuildsInMemoryOrLoads) {
+    std::string in = write("rgb.csv", "r,g,b\n0.4,0.25,0.2\n0.3,0.2,0.15\n"), out = m_dir.file("out.csv");
+    // No cache yet: built in memory, with a note.
+    auto r = cli("invert --method cache --rgb-csv " + q(in) + " -o " + q(out));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE(r.err.find("in memory"), std::string::npos) << r.err;
+    CsvTable t = read_output(out);
+    ASSERT_EQ(t.x.size(), 2u);
+    for (double v : column(t, "residual_de00")) EXPECT_LT(v, 1.0);
+    // A saved cache (default location <table>.cache) is loaded.
+    std::string cache = m_dir.file("t.cache");
+    r = cli("build-cache --resolution 16 -o " + q(cache));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    ASSERT_TRUE(fs::exists(cache));
+    fs::copy_file(cache, s_table + ".cache", fs::copy_options::overwrite_existing);
+    r = cli("invert --method cache --refine never --rgb-csv " + q(in) + " -o " + q(out));
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(r.err.find("in memory"), std::string::npos) << r.err;
+    fs::remove(s_table + ".cache");
+    // (A cache of another table is refused: tests/inverse/rgb_cache_test.cpp.)
+    r = cli("invert --method flann --refine never --rgb-csv " + q(in) + " -o " + q(out));
+    EXPECT_EQ(r.exit_code, 1);
+    EXPECT_NE(r.err.find("--refine applies to --method cache only"), std::string::npos) << r.err;
+    r = cli("invert --method cache --refine sometimes --rgb-csv " + q(in) + " -o " + q(out));
+    EXPECT_EQ(r.exit_code, 1);
+    EXPECT_NE(r.err.find("not one of: never, untrusted, always"), std::string::npos) << r.err;
 }
 
 }  // namespace

@@ -1,4 +1,5 @@
-// ForwardMap: exact at the nodes, consistent Jacobian, clamping, batches, other illuminants.
+// ForwardMap: exact at the nodes, consistent Jacobian, clamping, other illuminants. The batch
+// path is tested in forward_batch_test.cpp.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -99,33 +100,6 @@ TEST(ForwardMap, ClampsOutOfRangeAndFlagsIt) {
     std::vector<double> s(t->wavelengths());
     EXPECT_TRUE(f.spectrum(bad, s.data()));
     for (double v : s) EXPECT_TRUE(std::isfinite(v));
-}
-
-TEST(ForwardMap, BatchEqualsSingle) {
-    auto t = maps_table();
-    ForwardMap f(t);
-    std::mt19937_64 rng(7);
-    std::uniform_real_distribution<double> U(0, 1);
-    std::vector<SkinParams> ps(200);
-    for (auto& p : ps) {
-        p.melanin = 0.001 + 0.5 * U(rng);
-        p.eumelanin_ratio = U(rng);
-        p.blood = 0.001 + 0.3 * U(rng);
-        p.oxygenation = U(rng);
-        p.thickness_um = 10 + 340 * U(rng);
-    }
-    std::vector<ForwardColor> cs(ps.size());
-    f.colors(ps.data(), ps.size(), cs.data());
-    size_t W = t->wavelengths();
-    std::vector<float> sp(ps.size() * W);
-    f.spectra(ps.data(), ps.size(), sp.data());
-    for (size_t i = 0; i < ps.size(); ++i) {
-        ForwardColor c = f.color(ps[i]);
-        EXPECT_EQ(c.xyz, cs[i].xyz) << i;
-        EXPECT_EQ(c.lab, cs[i].lab) << i;
-        std::vector<double> s = f.spectrum(ps[i]);
-        for (size_t l = 0; l < W; ++l) EXPECT_EQ(float(s[l]), sp[i * W + l]) << i << " " << l;
-    }
 }
 
 TEST(ForwardMap, SpectrumColourAgreesWithInterpolatedColour) {

@@ -1,6 +1,7 @@
 // InverseMap on the small test table: exact kNN, closure, bounds, bad inputs, batch = single.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -109,6 +110,95 @@ TEST(InverseMap, BatchEqualsSingle) {
     }
 }
 
+// Occluded typical tones: the fit still matches the colour, stays in the table's ranges, and
+// keeps o in (0, 1]; the staged and the unstaged fit both do.
+TEST(InverseMap, OccludedTonesAreMatchedInRange) {
+    for (bool staged : {true, false}) {
+        InverseOptions opt;
+        opt.prior.staged = staged;
+        InverseMap inv(forward_map(), opt);
+        const ForwardMap& f = inv.forward();
+        std::mt19937_64 rng(23);
+        std::uniform_real_distribution<double> O(0.3, 1.0);
+        std::vector<double> de;
+        for (int i = 0; i < 100; ++i) {
+            double o = O(rng);
+            ForwardColor c = f.color(random_typical(rng));
+            InverseResult r = inv.invert(o * c.rgb_linear);
+            EXPECT_FALSE(f.color(r.params).clamped) << "staged " << staged << " tone " << i;
+            EXPECT_GT(r.occlusion, 0);
+            EXPECT_LE(r.occlusion, 1);
+            de.push_back(r.residual_de00);
+        }
+        std::sort(de.begin(), de.end());
+        EXPECT_LE(de[de.size() / 2], 0.05) << "staged " << staged;
+        EXPECT_LE(de[size_t(0.99 * (de.size() - 1))], 0.3) << "staged " << staged;
+    }
+}
+
+// Every kNN space gives a start from which the fit closes (fallback_de00 0: the table-node
+// fit runs for every colour, and the lower cost of the two is kept).
+TEST(InverseMap, EveryKnnSpaceCloses) {
+    for (const char* space : {"linear_rgb", "log_rgb", "lab", "chroma"}) {
+        InverseOptions opt;
+        opt.knn_space = parse_knn_space(space);
+        opt.fallback_de00 = 0;
+        EXPECT_STREQ(knn_space_name(opt.knn_space), space);
+        InverseMap inv(forward_map(), opt);
+        std::mt19937_64 rng(31);
+        for (int i = 0; i < 20; ++i) {
+            InverseResult r = inv.invert(inv.forward().color(random_typical(rng)).rgb_linear);
+            EXPECT_LT(r.residual_de00, 0.3) << space << " tone " << i;
+        }
+    }
+}
+
+// The prior's typical-skin wall: a fit started far outside typical skin (blood and melanin at
+// the top of the table) comes back to a typical solution when the colour has one.
+TEST(InverseMap, FitReturnsFromOutsideTypicalSkin) {
+    InverseMap inv(forward_map());
+    const ForwardMap& f = inv.forward();
+    SkinParams p;  // defaults are typical skin
+    Eigen::Vector3d rgb = f.color(p).rgb_linear;
+    FitVector x0;
+    for (int d = 0; d < kParamCount; ++d) x0[d] = f.u_max(d);
+    x0[kParamCount] = 0;
+    InverseResult r = inv.invert_from(rgb, x0);
+    EXPECT_LT(r.residual_de00, 0.3);
+    EXPECT_LE(r.params.blood, inv.options().prior.typical_max[2] * 1.05);
+    EXPECT_LE(r.params.melanin, inv.options().prior.typical_max[0] * 1.05);
+    // A non-finite start coordinate is replaced by the prior centre.
+    x0[0] = NAN;
+    r = inv.invert_from(rgb, x0);
+    EXPECT_TRUE(std::isfinite(r.params.melanin));
+}
+
+// A texture's repeated colours: the batch inverts each distinct colour once and copies; the
+// result equals the per-colour inversion for every pixel.
+TEST(InverseMap, BatchWithRepeatedColoursEqualsSingle) {
+    InverseMap inv(forward_map());
+    std::mt19937_64 rng(8);
+    std::vector<Eigen::Vector3d> palette;
+    for (int i = 0; i < 10; ++i) palette.push_back(0.7 * inv.forward().color(random_typical(rng)).rgb_linear);
+    palette.push_back({NAN, 0.1, 0.1});
+    std::vector<float> rgb;
+    std::uniform_int_distribution<size_t> pick(0, palette.size() - 1);
+    const size_t n = 500;
+    for (size_t i = 0; i < n; ++i) {
+        const Eigen::Vector3d& c = palette[pick(rng)];
+        for (int k = 0; k < 3; ++k) rgb.push_back(float(c[k]));
+    }
+    std::vector<InverseResult> out(n);
+    inv.invert_batch(rgb.data(), n, out.data());
+    for (size_t i = 0; i < n; ++i) {
+        InverseResult r = inv.invert(Eigen::Vector3d(rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2]));
+        EXPECT_EQ(r.params.melanin, out[i].params.melanin) << i;
+        EXPECT_EQ(r.params.blood, out[i].params.blood) << i;
+        EXPECT_EQ(r.occlusion, out[i].occlusion) << i;
+        EXPECT_EQ(r.in_gamut, out[i].in_gamut) << i;
+    }
+}
+
 TEST(InverseMap, RejectsBadOptions) {
     InverseOptions o;
     o.k = 0;
@@ -117,6 +207,9 @@ TEST(InverseMap, RejectsBadOptions) {
     o.occlusion_levels = {1.5};
     EXPECT_THROW(InverseMap(forward_map(), o), std::invalid_argument);
     EXPECT_THROW(parse_knn_space("hsv"), std::invalid_argument);
+    o = InverseOptions{};
+    o.occlusion_levels = {};
+    EXPECT_THROW(InverseMap(forward_map(), o), std::invalid_argument);
 }
 
 }  // namespace

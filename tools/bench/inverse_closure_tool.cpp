@@ -1,7 +1,10 @@
 // inverse_closure_tool: issue 4 inverse acceptance figures on a table.
 //
-// usage: inverse_closure_tool [TABLE=lut/default.h5] [--tones N=2000] [--space log_rgb|linear_rgb|lab|all]
-//                             [--occlusion-weight W] [--k K]
+// usage: inverse_closure_tool [TABLE=lut/default.h5] [--tones N=2000] [--space chroma|log_rgb|linear_rgb|lab|all]
+//                             [--occlusion-weight W] [--occlusion-center O] [--k K]
+//                             [--prior-weights w1,w2,w3,w4,w5] [--iterations N] [--no-staged]
+//                             [--no-uncertainty] [--ramp-dump CSV]
+//                             [--no-oracle] [--no-texture] [--stage-two-de D]
 //
 // Held-out tones: random off-grid parameters, uniform in the warped coordinates within the
 // MODEL.md typical-skin ranges (fixed seed), rgb = ForwardMap colour (so closure measures the
@@ -59,9 +62,11 @@ std::vector<SkinParams> typical_tones(const ForwardMap& f, size_t n, uint64_t se
 }  // namespace
 
 int main(int argc, char** argv) try {
-    std::string path = default_table_path(), space = "log_rgb";
+    std::string path = default_table_path(), space = "chroma";
     size_t n = 2000;
     InverseOptions base;
+    std::string ramp_dump;
+    bool oracle = true, texture = true;
     for (int i = 1; i < argc; ++i) {
         std::string a = argv[i];
         auto next = [&]() -> std::string {
@@ -72,6 +77,23 @@ int main(int argc, char** argv) try {
         else if (a == "--space") space = next();
         else if (a == "--occlusion-weight") base.prior.occlusion_weight = std::stod(next());
         else if (a == "--k") base.k = std::stoi(next());
+        else if (a == "--occlusion-center") base.prior.occlusion_center = std::stod(next());
+        else if (a == "--iterations") base.max_iterations = std::stoi(next());
+        else if (a == "--no-staged") base.prior.staged = false;
+        else if (a == "--no-uncertainty") base.uncertainty = false;
+        else if (a == "--ramp-dump") ramp_dump = next();
+        else if (a == "--no-oracle") oracle = false;
+        else if (a == "--stage-two-de") base.prior.stage_two_de76 = std::stod(next());
+        else if (a == "--no-texture") texture = false;
+        else if (a == "--prior-weights") {
+            std::string v = next();
+            size_t pos = 0;
+            for (int d = 0; d < 5; ++d) {
+                size_t used = 0;
+                base.prior.weight[d] = std::stod(v.substr(pos), &used);
+                pos += used + 1;
+            }
+        }
         else if (!a.empty() && a[0] == '-') throw std::invalid_argument("unknown option " + a);
         else path = a;
     }
@@ -79,7 +101,7 @@ int main(int argc, char** argv) try {
     auto forward = std::make_shared<const ForwardMap>(table);
     std::printf("table %s: %zu nodes; %zu held-out typical tones; %d threads\n", path.c_str(), table->nodes(), n,
                 omp_get_max_threads());
-    std::vector<std::string> spaces = space == "all" ? std::vector<std::string>{"linear_rgb", "log_rgb", "lab"}
+    std::vector<std::string> spaces = space == "all" ? std::vector<std::string>{"linear_rgb", "log_rgb", "lab", "chroma"}
                                                      : std::vector<std::string>{space};
     auto tones = typical_tones(*forward, n, 20240);
     std::vector<float> rgb(3 * n), rgb_occ(3 * n);
@@ -104,8 +126,10 @@ int main(int argc, char** argv) try {
         t0 = std::chrono::steady_clock::now();
         inv.invert_batch(rgb.data(), n, res.data());
         double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        t0 = std::chrono::steady_clock::now();
         inv.invert_batch(rgb_occ.data(), n, res_occ.data());
-        std::vector<double> de, de_start, oerr, merr;
+        double secs_occ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        std::vector<double> de, de_start, oerr, merr, merr1, berr, de_occ;
         bool in_range = true;
         for (size_t i = 0; i < n; ++i) {
             // Closure through the forward map, recomputed here (not trusting residual_de00).
@@ -116,6 +140,10 @@ int main(int argc, char** argv) try {
             in_range = in_range && !back.clamped && res[i].occlusion > 0 && res[i].occlusion <= 1;
             oerr.push_back(std::abs(res_occ[i].occlusion - occ[i]));
             merr.push_back(std::abs(res_occ[i].params.melanin - tones[i].melanin) / tones[i].melanin);
+            merr1.push_back(std::abs(res[i].params.melanin - tones[i].melanin) / tones[i].melanin);
+            berr.push_back(std::abs(res_occ[i].params.blood - tones[i].blood) / tones[i].blood);
+            de_occ.push_back(res_occ[i].residual_de00);
+            in_range = in_range && !forward->color(res_occ[i].params).clamped;
         }
         std::printf("\n[%s] index %zu points (build %.2f s)\n", s.c_str(), inv.index().size(), build_s);
         std::printf("  closure dE00: median %.4f  p99 %.4f  max %.4f   (targets 0.05 / 0.3)  params in range: %s\n",
@@ -123,11 +151,48 @@ int main(int argc, char** argv) try {
         std::printf("  occlusion o~U[0.3,1]: median |o_est-o| %.4f (target 0.05), p90 %.4f; median rel. melanin error %.3f "
                     "(target 0.15)\n",
                     quantile(oerr, 0.5), quantile(oerr, 0.9), quantile(merr, 0.5));
-        std::printf("  speed: %.3g colours/s (FLANN + refine + uncertainty)\n", n / secs);
+        std::printf("  occluded tones: residual dE00 median %.4f p99 %.4f; median rel. blood error %.3f; "
+                    "median rel. melanin error at o = 1 (no darkening) %.3f\n",
+                    quantile(de_occ, 0.5), quantile(de_occ, 0.99), quantile(berr, 0.5), quantile(merr1, 0.5));
+        if (oracle) {
+            // Oracle start: the fit started at the true parameters. Its errors are those of the
+            // prior alone (identifiability), not of the search.
+            std::vector<double> oe, me;
+            for (size_t i = 0; i < n; ++i) {
+                WarpedParams u = forward->to_warped(tones[i]);
+                FitVector x0;
+                for (int d = 0; d < kParamCount; ++d) x0[d] = u[d];
+                x0[kParamCount] = std::log(occ[i]);
+                InverseResult r = inv.invert_from(Eigen::Vector3d(rgb_occ[3 * i], rgb_occ[3 * i + 1], rgb_occ[3 * i + 2]), x0);
+                oe.push_back(std::abs(r.occlusion - occ[i]));
+                me.push_back(std::abs(r.params.melanin - tones[i].melanin) / tones[i].melanin);
+            }
+            std::printf("  oracle start (fit from the truth): median |o_est-o| %.4f, median rel. melanin error %.3f\n",
+                        quantile(oe, 0.5), quantile(me, 0.5));
+        }
+        if (texture) {
+            // A texture: 1M pixels drawn from the n occluded colours (repeats, as in real albedo
+            // maps). invert_batch inverts each distinct colour once (exact-colour hash).
+            const size_t pixels = 1000000;
+            std::vector<float> tex(3 * pixels);
+            std::mt19937_64 trng(7);
+            std::uniform_int_distribution<size_t> pick(0, n - 1);
+            for (size_t i = 0; i < pixels; ++i) {
+                size_t j = pick(trng);
+                for (int k = 0; k < 3; ++k) tex[3 * i + k] = rgb_occ[3 * j + k];
+            }
+            std::vector<InverseResult> tres(pixels);
+            auto t1 = std::chrono::steady_clock::now();
+            inv.invert_batch(tex.data(), pixels, tres.data());
+            double ts = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+            std::printf("  texture: %zu pixels with <= %zu distinct colours: %.3g pixels/s\n", pixels, n, pixels / ts);
+        }
+        std::printf("  speed: %.3g colours/s (FLANN + refine%s), occluded set %.3g colours/s\n", n / secs,
+                    opt.uncertainty ? " + uncertainty" : "", n / secs_occ);
     }
     // Ramp smoothness and bad inputs with the default space.
     InverseOptions opt = base;
-    opt.knn_space = parse_knn_space(spaces.size() == 1 ? spaces[0] : "log_rgb");
+    opt.knn_space = parse_knn_space(spaces.size() == 1 ? spaces[0] : "chroma");
     InverseMap inv(forward, opt);
     {
         SkinParams a, b;
@@ -136,10 +201,22 @@ int main(int argc, char** argv) try {
         Eigen::Vector3d ca = forward->color(a).rgb_linear, cb = forward->color(b).rgb_linear;
         const int steps = 1000;
         std::vector<std::array<double, 6>> curve;
+        std::vector<double> ramp_residual;
         for (int i = 0; i <= steps; ++i) {
             InverseResult r = inv.invert(ca + (cb - ca) * (double(i) / steps));
             auto p = params_to_array(r.params);
             curve.push_back({p[0], p[1], p[2], p[3], p[4], r.occlusion});
+            ramp_residual.push_back(r.residual_de00);
+        }
+        if (!ramp_dump.empty()) {
+            FILE* fp = std::fopen(ramp_dump.c_str(), "w");
+            if (!fp) throw std::runtime_error("cannot write " + ramp_dump);
+            for (size_t i = 0; i < curve.size(); ++i) {
+                const auto& c = curve[i];
+                std::fprintf(fp, "%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", c[0], c[1], c[2], c[3], c[4], c[5],
+                             ramp_residual[i]);
+            }
+            std::fclose(fp);
         }
         std::printf("\nramp (1000 steps): max step / median step per parameter (target <= 5):");
         const char* names[6] = {"melanin", "eumelanin_ratio", "blood", "oxygenation", "thickness_um", "occlusion"};

@@ -13,5 +13,6 @@ void add_merge_command(CLI::App& app);  // in cmd_bake.cpp
 void add_info_command(CLI::App& app);
 void add_forward_command(CLI::App& app);
 void add_invert_command(CLI::App& app);
+void add_build_cache_command(CLI::App& app);
 
 }  // namespace skinspace::cli

@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
     skinspace::cli::add_info_command(app);
     skinspace::cli::add_forward_command(app);
     skinspace::cli::add_invert_command(app);
+    skinspace::cli::add_build_cache_command(app);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

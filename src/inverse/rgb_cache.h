@@ -1,0 +1,149 @@
+#pragma once
+// RgbCache: the inverse map precomputed on a dense lattice over the skin gamut, read back by
+// trilinear interpolation (issue 4, item 4: the fast path of `skinspace invert --method cache`).
+//
+// Lattice. Axes (w, c1, c2) of log linear sRGB: w = (ln r + ln g + ln b) / 3 (log luminance,
+// skin spans decades in it), c1 = ln r - ln g, c2 = ln g - ln b (chromaticity). Occlusion
+// rgb = o * albedo is then a pure shift along w, so the lattice covers the table's chromaticity
+// box once and stretches down in w by ln(min_occlusion); a box in log RGB would be mostly empty
+// off the grey diagonal. Each axis has `resolution` points; its range is the table's node range
+// plus kPadCells lattice cells each side.
+//
+// Points. Only lattice points near the table's gamut are solved (InverseMap::invert, the FLANN +
+// Levenberg-Marquardt path, with its options): those whose chromaticity cell is within
+// kPadCells of a table colour (the table's nodes, sub-sampled in u when the table is small)
+// and whose w is within kPadCells of that chromaticity's w range (w_min + ln min_occlusion ..
+// w_max). The others are "unsolved". Each kNN start picks its basin of the fit on its own, so
+// `continuation_passes` passes then re-fit every point from its own and its 6 neighbours'
+// solutions and keep the lowest cost (Jacobi, independent of the thread count). Per point: the
+// warped parameters u (grid.h), ln o, a valid flag, the fit's residual dE00 and the six
+// InverseResult uncertainties (float).
+//
+// Cell check. A cell is "trusted" when its 8 corners are solved with fits in gamut and the
+// interpolated parameters at its centre reproduce the centre's colour within 0.05 dE00. Where
+// the solution jumps between basins across a cell (melanin vs occlusion and thickness trade
+// off), or bends sharply, interpolated parameters give a poor colour; those cells fail the check.
+//
+// Lookup. The 8 corners of the cell holding the colour are interpolated in (u, ln o). Corners
+// that are unsolved are dropped and the weights renormalised (the result is then flagged
+// `edge`); a colour outside the lattice, non-finite, with a channel <= 0 (or < 1e-30, > 1e30),
+// or in a cell with no solved corner is a miss. Refinement (CacheRefine) runs the
+// Levenberg-Marquardt fit from the interpolated start (InverseMap::invert_from): never, only in
+// untrusted cells (the CLI's default), or always. Measured closure of each mode: the issue 4
+// closing note, tools/bench/cache_closure_tool, tests/inverse/rgb_cache_test.cpp.
+//
+// File (`<table>.cache` by default, cache_path_for()): little-endian binary, magic "SKRGBCCH",
+// format version, sizes of the stored types, the lattice, the identity of the table it was
+// built from (table_identity(): FNV-1a over the grid, wavelengths and node colours) and its
+// created_utc, min_occlusion and in_gamut_de00, the data, then an FNV-1a 64 checksum of all
+// preceding bytes. (The InverseOptions used to solve it are not recorded: build with the ones
+// you invert with; the CLI always uses the defaults.)
+// Written atomically. load() refuses a wrong magic / version / size, a checksum mismatch and a
+// cache built from another table, each with a message naming the file and what to do.
+//
+// Thread-safety: immutable after build / load; lookups and invert() are const and safe from any
+// number of threads. The batch calls run OpenMP over the colours. build() runs OpenMP.
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "inverse/inverse_map.h"
+
+namespace skinspace {
+
+constexpr int kRgbCacheFormatVersion = 1;
+
+// FNV-1a 64 over a table's grid description, wavelengths and node XYZ (what the forward map's
+// colours, hence the inverse, depend on), seeded with its provenance seed and created_utc.
+uint64_t table_identity(const SkinTable& table);
+// "<table_path>.cache"
+std::string cache_path_for(const std::string& table_path);
+
+struct RgbCacheOptions {
+    int resolution = 64;           // lattice points per axis, 4..512
+    double min_occlusion = 0.2;    // the lattice reaches down to w_min + ln(min_occlusion)
+    int continuation_passes = 2;   // re-fits of each point from its neighbours' solutions
+    bool progress = false;         // progress lines on stderr
+};
+
+// When RgbCache::invert runs the fit from the interpolated start: never (lookup only), in
+// cells not trusted by the build's centre check only, or always.
+enum class CacheRefine { never, untrusted, always };
+
+// One fast lookup: natural parameters, occlusion and flags.
+struct CacheSample {
+    float params[kParamCount];  // natural units, axis order of grid.h
+    float occlusion;
+    uint8_t flags;              // kCacheHit | kCacheEdge | kCacheTrusted
+};
+constexpr uint8_t kCacheHit = 1;      // the colour is inside the lattice with >= 1 solved corner
+constexpr uint8_t kCacheEdge = 2;     // some corners were unsolved (renormalised)
+// The cell passed the build's check: 8 solved corners with fits in gamut, and the interpolated
+// parameters at the cell's centre reproduce its colour within 0.05 dE00. In gamut, and the
+// lookup alone is trusted (no refinement needed).
+constexpr uint8_t kCacheTrusted = 4;
+
+class RgbCache {
+public:
+    // Solves the lattice with `inverse` (OpenMP). Throws std::invalid_argument for a bad
+    // resolution (< 4 or > 512) or min_occlusion outside (0, 1].
+    static RgbCache build(const InverseMap& inverse, const RgbCacheOptions& options = {});
+    // Throws std::runtime_error naming the path: unreadable, not a cache, version / size
+    // mismatch, checksum mismatch, or built from another table than `table` (rebuild with
+    // `skinspace build-cache`).
+    static RgbCache load(const std::string& path, const SkinTable& table);
+    void save(const std::string& path) const;  // atomic
+
+    int resolution() const { return m_n; }
+    uint64_t table_id() const { return m_table_id; }
+    size_t points() const { return m_x.size() / kStride; }
+    size_t solved_points() const;
+    double in_gamut_de00() const { return m_in_gamut_de00; }
+
+    // Interpolated fit vector (u, ln o) of a linear sRGB colour; false on a miss. `edge`, if
+    // given, is set when some corners were unsolved.
+    bool lookup(const float rgb[3], FitVector& x, bool* edge = nullptr) const;
+    // The fast path: rgb n x 3 linear sRGB (row-major) -> n samples. A miss gives params = NaN,
+    // occlusion = NaN, flags = 0. No residual is computed (kCacheTrusted says whether the cell
+    // passed the build's check). OpenMP over blocks of 256 colours.
+    void lookup_batch(const float* rgb, size_t n, CacheSample* out) const;
+
+    // A full InverseResult: interpolated start, optional refinement (inverse.invert_from),
+    // true residual through the forward map, uncertainties interpolated from the lattice.
+    // A miss falls back to inverse.invert (FLANN) when `fallback`, else gives the prior centre,
+    // o = 1, residual kInvalidResidual, in_gamut 0. `inverse` must be on the cache's table.
+    // With refinement, a fit that ends above 0.1 dE00 is retried from the nearest solved
+    // corner's solution and then (with `fallback`) by inverse.invert; the best match is kept.
+    InverseResult invert(const InverseMap& inverse, const Eigen::Vector3d& rgb, CacheRefine refine,
+                         bool fallback = true) const;
+    void invert_batch(const InverseMap& inverse, const float* rgb, size_t n, InverseResult* out,
+                      CacheRefine refine, bool fallback = true) const;
+
+private:
+    // floats per point: u[5], ln o, trusted flag of the cell with this lower corner, valid (1/0)
+    static constexpr int kStride = 8;
+    static constexpr int kAux = kFitDims + 1;  // per point: 6 uncertainties, fit residual dE00
+    // Trilinear sum over the 8 corners of the colour's cell: acc[0..7] = sum w_c x_c (acc[7] =
+    // the weight of the solved corners), w = the corner weights, base = the lower corner.
+    // False when the colour is outside the lattice or invalid.
+    bool interpolate(const float rgb[3], float acc[kStride], float w[8], size_t& base) const;
+    void init_derived();
+    Eigen::Vector3d point_rgb(size_t point) const;
+    void continuation(const InverseMap& inverse, const std::vector<size_t>& todo, const RgbCacheOptions& opt);
+    void check_cells(const InverseMap& inverse, const RgbCacheOptions& opt);
+
+    int m_n = 0;
+    double m_min[3] = {0, 0, 0}, m_step[3] = {1, 1, 1};
+    double m_min_occlusion = 0.2;
+    double m_in_gamut_de00 = 1.0;
+    uint64_t m_table_id = 0;
+    std::string m_table_created;
+    std::array<Warp, kParamCount> m_warp{};
+    float m_minf[3] = {0, 0, 0}, m_inv_stepf[3] = {1, 1, 1};
+    size_t m_corner[8] = {};   // point offset of corner c (bit 2 = w, bit 1 = c1, bit 0 = c2)
+    std::vector<float> m_x;    // points x kStride; an unsolved point is all zeros (valid 0)
+    std::vector<float> m_aux;  // points x kAux: uncertainty per parameter, then occlusion
+};
+
+}  // namespace skinspace

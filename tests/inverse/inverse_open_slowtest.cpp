@@ -1,0 +1,134 @@
+// Issue 4 acceptance of the FLANN inverse on the shipped table (lut/default.h5): closure,
+// occlusion split and ramp smoothness, with the issue's targets. Slow suite (ctest -L slow):
+// it loads the 215,040-node table and inverts a few thousand colours.
+//
+// The occlusion and ramp targets are open (issue 4): where a figure misses its target the test
+// fails and prints the figure. That is intended: do not loosen the targets to make it pass.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <memory>
+#include <random>
+#include <vector>
+
+#include "color/ciede2000.h"
+#include "color/cielab.h"
+#include "core/paths.h"
+#include "inverse/inverse_map.h"
+#include "table/table_io.h"
+
+namespace skinspace {
+namespace {
+
+// Issue 4 targets.
+constexpr double kClosureMedianDe00 = 0.05;
+constexpr double kClosureP99De00 = 0.3;
+constexpr double kOcclusionMedianAbsError = 0.05;
+constexpr double kMelaninMedianRelError = 0.15;
+constexpr double kRampMaxOverMedianStep = 5;
+
+const InverseMap& inverse() {
+    static const InverseMap inv(std::make_shared<const ForwardMap>(
+        std::make_shared<const SkinTable>(read_table(default_table_path(), TableReadOptions{false}))));
+    return inv;
+}
+
+double quantile(std::vector<double> v, double q) {
+    std::sort(v.begin(), v.end());
+    double pos = q * double(v.size() - 1);
+    size_t i = size_t(pos);
+    return i + 1 < v.size() ? v[i] + (pos - double(i)) * (v[i + 1] - v[i]) : v[i];
+}
+
+// Typical skin (MODEL.md), uniform in the warped coordinates; fixed seed.
+std::vector<SkinParams> typical_tones(const ForwardMap& f, size_t n, uint64_t seed) {
+    std::array<double, kParamCount> lo = {0.005, 0.70, 0.001, 0.6, 50}, hi = {0.43, 0.78, 0.2, 0.9, 250};
+    std::mt19937_64 rng(seed);
+    std::vector<SkinParams> v;
+    for (size_t i = 0; i < n; ++i) {
+        std::array<double, kParamCount> a;
+        for (int d = 0; d < kParamCount; ++d) {
+            const Axis& ax = f.table().grid.axes[d];
+            std::uniform_real_distribution<double> U(warp_forward(ax.warp, std::max(lo[d], ax.min)),
+                                                     warp_forward(ax.warp, std::min(hi[d], ax.max)));
+            a[d] = warp_inverse(ax.warp, U(rng));
+        }
+        v.push_back(array_to_params(a));
+    }
+    return v;
+}
+
+TEST(InverseOpen, ClosureOnTypicalTones) {
+    const InverseMap& inv = inverse();
+    const ForwardMap& f = inv.forward();
+    auto tones = typical_tones(f, 1000, 20240);
+    std::vector<double> de;
+    for (size_t i = 0; i < tones.size(); ++i) {
+        ForwardColor c = f.color(tones[i]);
+        InverseResult r = inv.invert(c.rgb_linear);
+        ForwardColor back = f.color(r.params);
+        EXPECT_FALSE(back.clamped) << "tone " << i;
+        de.push_back(ciede2000(xyz_to_lab(r.occlusion * back.xyz, f.white_xyz()), c.lab));
+    }
+    double med = quantile(de, 0.5), p99 = quantile(de, 0.99);
+    std::printf("closure dE00 (default table, 1000 tones): median %.4f p99 %.4f\n", med, p99);
+    EXPECT_LE(med, kClosureMedianDe00);
+    EXPECT_LE(p99, kClosureP99De00);
+}
+
+TEST(InverseOpen, OcclusionIsSplitFromMelanin) {
+    const InverseMap& inv = inverse();
+    const ForwardMap& f = inv.forward();
+    auto tones = typical_tones(f, 1000, 20240);
+    std::mt19937_64 rng(99);
+    std::uniform_real_distribution<double> O(0.3, 1.0);
+    std::vector<double> oerr, merr;
+    for (size_t i = 0; i < tones.size(); ++i) {
+        double o = O(rng);
+        InverseResult r = inv.invert(o * f.color(tones[i]).rgb_linear);
+        EXPECT_FALSE(f.color(r.params).clamped) << "tone " << i;
+        oerr.push_back(std::abs(r.occlusion - o));
+        merr.push_back(std::abs(r.params.melanin - tones[i].melanin) / tones[i].melanin);
+    }
+    double mo = quantile(oerr, 0.5), mm = quantile(merr, 0.5);
+    std::printf("occlusion o~U[0.3,1] (default table, 1000 tones): median |o_est - o| %.4f, median relative "
+                "melanin error %.3f\n",
+                mo, mm);
+    EXPECT_LE(mo, kOcclusionMedianAbsError);
+    EXPECT_LE(mm, kMelaninMedianRelError);
+}
+
+TEST(InverseOpen, RampGivesSmoothParameterCurves) {
+    const InverseMap& inv = inverse();
+    const ForwardMap& f = inv.forward();
+    // The ramp of tools/bench/inverse_closure_tool: light to dark skin, linear sRGB.
+    SkinParams a, b;
+    a.melanin = 0.02;
+    a.blood = 0.01;
+    a.thickness_um = 80;
+    b.melanin = 0.25;
+    b.blood = 0.08;
+    b.thickness_um = 180;
+    Eigen::Vector3d ca = f.color(a).rgb_linear, cb = f.color(b).rgb_linear;
+    constexpr int kSteps = 1000;
+    std::vector<std::array<double, kFitDims>> curve;
+    for (int i = 0; i <= kSteps; ++i) {
+        InverseResult r = inv.invert(ca + (cb - ca) * (double(i) / kSteps));
+        auto p = params_to_array(r.params);
+        curve.push_back({p[0], p[1], p[2], p[3], p[4], r.occlusion});
+    }
+    const char* names[kFitDims] = {"melanin", "eumelanin_ratio", "blood", "oxygenation", "thickness_um", "occlusion"};
+    for (int d = 0; d < kFitDims; ++d) {
+        std::vector<double> st;
+        for (int i = 0; i < kSteps; ++i) st.push_back(std::abs(curve[i + 1][d] - curve[i][d]));
+        double med = quantile(st, 0.5), mx = quantile(st, 1);
+        double ratio = mx == 0 ? 0 : (med > 0 ? mx / med : INFINITY);
+        std::printf("ramp %s: max step %.3g, median step %.3g, ratio %.3g\n", names[d], mx, med, ratio);
+        EXPECT_LE(ratio, kRampMaxOverMedianStep) << names[d];
+    }
+}
+
+}  // namespace
+}  // namespace skinspace

@@ -1,0 +1,240 @@
+// RgbCache on the small test table: closure with and without refinement, file round trip and
+// refusals (other table, corruption, truncation), bad inputs, batch = single.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+#include "color/ciede2000.h"
+#include "color/cielab.h"
+#include "forward/maps_fixture.h"
+#include "inverse/rgb_cache.h"
+
+namespace skinspace {
+namespace {
+
+constexpr int kTestResolution = 24;
+
+const InverseMap& inverse() {
+    static InverseMap inv(std::make_shared<const ForwardMap>(testing::maps_table()));
+    return inv;
+}
+
+const RgbCache& cache() {
+    static RgbCache c = [] {
+        RgbCacheOptions o;
+        o.resolution = kTestResolution;
+        o.continuation_passes = 1;  // keeps the default suite fast; the refined path needs none
+        return RgbCache::build(inverse(), o);
+    }();
+    return c;
+}
+
+// Uniform in the warped coordinates over the MODEL.md typical ranges (as inverse_map_test).
+SkinParams random_typical(std::mt19937_64& rng) {
+    std::uniform_real_distribution<double> U(0, 1);
+    SkinParams p;
+    p.melanin = std::pow(std::cbrt(0.005) + U(rng) * (std::cbrt(0.43) - std::cbrt(0.005)), 3);
+    p.eumelanin_ratio = 0.70 + 0.08 * U(rng);
+    p.blood = std::pow(std::pow(0.001, 0.25) + U(rng) * (std::pow(0.2, 0.25) - std::pow(0.001, 0.25)), 4);
+    p.oxygenation = 0.6 + 0.3 * U(rng);
+    p.thickness_um = 50 + 200 * U(rng);
+    return p;
+}
+
+double quantile(std::vector<double> v, double q) {
+    std::sort(v.begin(), v.end());
+    return v[size_t(q * double(v.size() - 1))];
+}
+
+// dE00(forward(inverse(rgb)), rgb) of the cache path on held-out tones, occlusion 1.
+std::vector<double> closure(CacheRefine refine, int tones, uint64_t seed, bool fallback = false) {
+    const ForwardMap& f = inverse().forward();
+    std::mt19937_64 rng(seed);
+    std::vector<double> de;
+    for (int i = 0; i < tones; ++i) {
+        ForwardColor c = f.color(random_typical(rng));
+        InverseResult r = cache().invert(inverse(), c.rgb_linear, refine, fallback);
+        ForwardColor back = f.color(r.params);
+        EXPECT_FALSE(back.clamped) << "tone " << i;
+        EXPECT_GT(r.occlusion, 0);
+        EXPECT_LE(r.occlusion, 1 + 1e-6);
+        double d = ciede2000(xyz_to_lab(r.occlusion * back.xyz, f.white_xyz()), c.lab);
+        EXPECT_NEAR(d, r.residual_de00, 1e-6) << "the reported residual is the true one, tone " << i;
+        de.push_back(d);
+    }
+    return de;
+}
+
+TEST(RgbCache, SolvesOnlyNearTheGamut) {
+    const RgbCache& c = cache();
+    EXPECT_EQ(c.points(), size_t(kTestResolution) * kTestResolution * kTestResolution);
+    EXPECT_GT(c.solved_points(), 0u);
+    EXPECT_LT(c.solved_points(), c.points() / 2) << "most of the chromaticity box is not skin";
+}
+
+TEST(RgbCache, ClosureWithRefinementMeetsIssueTargets) {
+    std::vector<double> nf = closure(CacheRefine::always, 400, 31, false);
+    std::printf("cache + refine closure (tiny table, %d^3, no FLANN retry): median %.4f  p99 %.4f  max %.4f\n",
+                kTestResolution, quantile(nf, 0.5), quantile(nf, 0.99), quantile(nf, 1.0));
+    std::vector<double> de = closure(CacheRefine::always, 400, 31, true);
+    double med = quantile(de, 0.5), p99 = quantile(de, 0.99);
+    std::printf("cache + refine closure (tiny table, %d^3): median %.4f  p99 %.4f  max %.4f\n",
+                kTestResolution, med, p99, quantile(de, 1.0));
+    EXPECT_LE(med, 0.05);
+    EXPECT_LE(p99, 0.3);
+}
+
+TEST(RgbCache, ClosureRefiningUntrustedCellsMeetsIssueTargets) {
+    std::vector<double> de = closure(CacheRefine::untrusted, 400, 31, true);
+    double med = quantile(de, 0.5), p99 = quantile(de, 0.99);
+    std::printf("cache, refine untrusted cells (tiny table, %d^3): median %.4f  p99 %.4f  max %.4f\n",
+                kTestResolution, med, p99, quantile(de, 1.0));
+    EXPECT_LE(med, 0.05);
+    EXPECT_LE(p99, 0.3);
+}
+
+TEST(RgbCache, ClosureWithoutRefinementIsReported) {
+    std::vector<double> de = closure(CacheRefine::never, 400, 31);
+    double med = quantile(de, 0.5), p99 = quantile(de, 0.99);
+    std::printf("cache lookup closure (tiny table, %d^3, no refinement): median %.4f  p99 %.4f  max %.4f\n",
+                kTestResolution, med, p99, quantile(de, 1.0));
+    // A loose regression bound at this low test resolution (the issue figures are measured on
+    // the default table at the default resolution).
+    constexpr double kMedianBound = 1.0;
+    EXPECT_LE(med, kMedianBound);
+}
+
+TEST(RgbCache, SaveLoadRoundTrip) {
+    testing::TempDir dir;
+    const std::string p = dir.file("t.cache");
+    cache().save(p);
+    RgbCache c = RgbCache::load(p, inverse().forward().table());
+    EXPECT_EQ(c.resolution(), cache().resolution());
+    EXPECT_EQ(c.solved_points(), cache().solved_points());
+    std::mt19937_64 rng(2);
+    for (int i = 0; i < 50; ++i) {
+        Eigen::Vector3d rgb = inverse().forward().color(random_typical(rng)).rgb_linear;
+        float q[3] = {float(rgb[0]), float(rgb[1]), float(rgb[2])};
+        FitVector a, b;
+        ASSERT_TRUE(cache().lookup(q, a)) << rgb.transpose();
+        ASSERT_TRUE(c.lookup(q, b));
+        EXPECT_EQ(a, b) << i;
+    }
+}
+
+TEST(RgbCache, RefusesAnotherTable) {
+    testing::TempDir dir;
+    const std::string p = dir.file("t.cache");
+    cache().save(p);
+    SkinTable other = inverse().forward().table();
+    other.xyz[0] *= 1.001f;
+    EXPECT_NE(table_identity(other), table_identity(inverse().forward().table()));
+    try {
+        RgbCache::load(p, other);
+        FAIL() << "loaded a cache of another table";
+    } catch (const std::runtime_error& e) {
+        EXPECT_NE(std::string(e.what()).find("built from another table"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("skinspace build-cache"), std::string::npos) << e.what();
+    }
+}
+
+TEST(RgbCache, RefusesCorruptTruncatedAndForeignFiles) {
+    testing::TempDir dir;
+    const std::string p = dir.file("t.cache");
+    cache().save(p);
+    const SkinTable& t = inverse().forward().table();
+    std::string bytes;
+    {
+        std::ifstream in(p, std::ios::binary);
+        bytes.assign(std::istreambuf_iterator<char>(in), {});
+    }
+    auto expect_refused = [&](const std::string& content, const std::string& what) {
+        std::ofstream(p, std::ios::binary | std::ios::trunc) << content;
+        try {
+            RgbCache::load(p, t);
+            ADD_FAILURE() << "accepted: " << what;
+        } catch (const std::runtime_error& e) {
+            EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+            EXPECT_NE(std::string(e.what()).find(p), std::string::npos) << "names the file: " << e.what();
+        }
+    };
+    std::string flipped = bytes;
+    flipped[bytes.size() / 2] ^= 0x10;
+    expect_refused(flipped, "checksum mismatch");
+    expect_refused(bytes.substr(0, bytes.size() - 100), "checksum mismatch");
+    expect_refused(bytes.substr(0, 10), "truncated");
+    expect_refused("r,g,b\n0.1,0.2,0.3\n", "not a skinspace RGB cache");
+    std::string version = bytes;
+    version[8] = 99;
+    expect_refused(version, "format version 99");
+    EXPECT_THROW(RgbCache::load(dir.file("missing.cache"), t), std::runtime_error);
+}
+
+TEST(RgbCache, AnyInputIsSafe) {
+    double inf = INFINITY, nan = NAN;
+    std::vector<Eigen::Vector3d> bad = {{0, 0, 1},       {0, 0, 0},       {1, 1, 1},     {-0.1, 0.2, 0.3},
+                                        {nan, 0.2, 0.2}, {inf, 0.2, 0.2}, {-inf, nan, 1}, {1e6, 1e6, 1e6}};
+    for (const auto& c : bad)
+        for (CacheRefine refine : {CacheRefine::never, CacheRefine::untrusted, CacheRefine::always})
+            for (bool fallback : {false, true}) {
+                InverseResult r = cache().invert(inverse(), c, refine, fallback);
+                for (double v : params_to_array(r.params)) EXPECT_TRUE(std::isfinite(v)) << c.transpose();
+                EXPECT_TRUE(std::isfinite(r.occlusion) && std::isfinite(r.residual_de00)) << c.transpose();
+                for (double v : r.uncertainty) EXPECT_TRUE(std::isfinite(v)) << c.transpose();
+                EXPECT_FALSE(r.in_gamut) << c.transpose() << " refine " << int(refine) << " fallback " << fallback;
+            }
+    std::vector<float> rgb;
+    for (const auto& c : bad)
+        for (int k = 0; k < 3; ++k) rgb.push_back(float(c[k]));
+    std::vector<CacheSample> out(bad.size());
+    cache().lookup_batch(rgb.data(), bad.size(), out.data());
+    for (size_t i = 0; i < bad.size(); ++i)
+        EXPECT_FALSE(out[i].flags & kCacheTrusted) << bad[i].transpose();
+}
+
+TEST(RgbCache, BatchEqualsSingle) {
+    std::mt19937_64 rng(5);
+    std::vector<float> rgb;
+    for (int i = 0; i < 256; ++i) {
+        Eigen::Vector3d c = inverse().forward().color(random_typical(rng)).rgb_linear;
+        for (int k = 0; k < 3; ++k) rgb.push_back(float(c[k]));
+    }
+    std::vector<CacheSample> out(256);
+    cache().lookup_batch(rgb.data(), 256, out.data());
+    std::vector<InverseResult> res(256);
+    cache().invert_batch(inverse(), rgb.data(), 256, res.data(), CacheRefine::never);
+    int hits = 0;
+    for (int i = 0; i < 256; ++i) {
+        FitVector x;
+        bool hit = cache().lookup(&rgb[3 * i], x);
+        ASSERT_EQ(hit, bool(out[i].flags & kCacheHit)) << i;
+        if (!hit) continue;
+        ++hits;
+        WarpedParams u;
+        for (int d = 0; d < kParamCount; ++d) u[d] = x[d];
+        auto a = params_to_array(inverse().forward().from_warped(u));
+        for (int d = 0; d < kParamCount; ++d) {
+            EXPECT_NEAR(out[i].params[d], a[d], 1e-5 * std::max(1.0, std::abs(a[d]))) << i << " axis " << d;
+            EXPECT_NEAR(params_to_array(res[i].params)[d], a[d], 1e-9 * std::max(1.0, std::abs(a[d]))) << i;
+        }
+        EXPECT_NEAR(out[i].occlusion, std::exp(x[kParamCount]), 1e-5) << i;
+    }
+    EXPECT_EQ(hits, 256) << "typical tones are inside the lattice";
+}
+
+TEST(RgbCache, RejectsBadOptions) {
+    RgbCacheOptions o;
+    o.resolution = 3;
+    EXPECT_THROW(RgbCache::build(inverse(), o), std::invalid_argument);
+    o = RgbCacheOptions{};
+    o.min_occlusion = 0;
+    EXPECT_THROW(RgbCache::build(inverse(), o), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace skinspace
