@@ -2,9 +2,12 @@
 // A small baked table shared by the forward / inverse tests (seconds to bake): grid 6/3/5/3/4
 // in the default warps and ranges, 380-1000 nm at 20 nm, 8 PCA components. Baked once per test
 // process into a temp dir (removed at exit) and read back through table_io, as users do.
+#include <cmath>
 #include <memory>
+#include <random>
 #include <string>
 
+#include "physics/skin_params.h"
 #include "support/temp_dir.h"
 #include "table/bake.h"
 #include "table/bake_config.h"
@@ -49,5 +52,17 @@ inline const MapsTable& maps_fixture() {
 }
 inline std::shared_ptr<const SkinTable> maps_table() { return maps_fixture().table; }
 inline const std::string& maps_table_path() { return maps_fixture().path; }
+
+// A tone uniform in the warped coordinates over the MODEL.md typical-skin ranges.
+inline SkinParams random_typical(std::mt19937_64& rng) {
+    std::uniform_real_distribution<double> U(0, 1);
+    SkinParams p;
+    p.melanin = std::pow(std::cbrt(0.005) + U(rng) * (std::cbrt(0.43) - std::cbrt(0.005)), 3);
+    p.eumelanin_ratio = 0.70 + 0.08 * U(rng);
+    p.blood = std::pow(std::pow(0.001, 0.25) + U(rng) * (std::pow(0.2, 0.25) - std::pow(0.001, 0.25)), 4);
+    p.oxygenation = 0.6 + 0.3 * U(rng);
+    p.thickness_um = 50 + 200 * U(rng);
+    return p;
+}
 
 }  // namespace skinspace::testing

@@ -18,17 +18,6 @@ std::shared_ptr<const ForwardMap> forward_map() {
     return f;
 }
 
-SkinParams random_typical(std::mt19937_64& rng) {
-    std::uniform_real_distribution<double> U(0, 1);
-    SkinParams p;
-    p.melanin = std::pow(std::cbrt(0.005) + U(rng) * (std::cbrt(0.43) - std::cbrt(0.005)), 3);
-    p.eumelanin_ratio = 0.70 + 0.08 * U(rng);
-    p.blood = std::pow(std::pow(0.001, 0.25) + U(rng) * (std::pow(0.2, 0.25) - std::pow(0.001, 0.25)), 4);
-    p.oxygenation = 0.6 + 0.3 * U(rng);
-    p.thickness_um = 50 + 200 * U(rng);
-    return p;
-}
-
 TEST(KnnIndex, EqualsBruteForce) {
     std::mt19937_64 rng(3);
     std::normal_distribution<float> N(0, 1);
@@ -59,7 +48,7 @@ TEST(InverseMap, ClosureOnHeldOutTonesStaysInRange) {
     std::mt19937_64 rng(17);
     std::vector<double> de;
     for (int i = 0; i < 200; ++i) {
-        SkinParams p = random_typical(rng);
+        SkinParams p = testing::random_typical(rng);
         ForwardColor c = f.color(p);
         InverseResult r = inv.invert(c.rgb_linear);
         ForwardColor back = f.color(r.params);
@@ -98,7 +87,7 @@ TEST(InverseMap, BatchEqualsSingle) {
     std::mt19937_64 rng(5);
     std::vector<float> rgb;
     for (int i = 0; i < 64; ++i) {
-        Eigen::Vector3d c = inv.forward().color(random_typical(rng)).rgb_linear;
+        Eigen::Vector3d c = inv.forward().color(testing::random_typical(rng)).rgb_linear;
         for (int k = 0; k < 3; ++k) rgb.push_back(float(c[k]));
     }
     std::vector<InverseResult> out(64);
@@ -123,7 +112,7 @@ TEST(InverseMap, OccludedTonesAreMatchedInRange) {
         std::vector<double> de;
         for (int i = 0; i < 100; ++i) {
             double o = O(rng);
-            ForwardColor c = f.color(random_typical(rng));
+            ForwardColor c = f.color(testing::random_typical(rng));
             InverseResult r = inv.invert(o * c.rgb_linear);
             EXPECT_FALSE(f.color(r.params).clamped) << "staged " << staged << " tone " << i;
             EXPECT_GT(r.occlusion, 0);
@@ -147,7 +136,7 @@ TEST(InverseMap, EveryKnnSpaceCloses) {
         InverseMap inv(forward_map(), opt);
         std::mt19937_64 rng(31);
         for (int i = 0; i < 20; ++i) {
-            InverseResult r = inv.invert(inv.forward().color(random_typical(rng)).rgb_linear);
+            InverseResult r = inv.invert(inv.forward().color(testing::random_typical(rng)).rgb_linear);
             EXPECT_LT(r.residual_de00, 0.3) << space << " tone " << i;
         }
     }
@@ -179,7 +168,7 @@ TEST(InverseMap, BatchWithRepeatedColoursEqualsSingle) {
     InverseMap inv(forward_map());
     std::mt19937_64 rng(8);
     std::vector<Eigen::Vector3d> palette;
-    for (int i = 0; i < 10; ++i) palette.push_back(0.7 * inv.forward().color(random_typical(rng)).rgb_linear);
+    for (int i = 0; i < 10; ++i) palette.push_back(0.7 * inv.forward().color(testing::random_typical(rng)).rgb_linear);
     palette.push_back({NAN, 0.1, 0.1});
     std::vector<float> rgb;
     std::uniform_int_distribution<size_t> pick(0, palette.size() - 1);

@@ -34,18 +34,6 @@ const RgbCache& cache() {
     return c;
 }
 
-// Uniform in the warped coordinates over the MODEL.md typical ranges (as inverse_map_test).
-SkinParams random_typical(std::mt19937_64& rng) {
-    std::uniform_real_distribution<double> U(0, 1);
-    SkinParams p;
-    p.melanin = std::pow(std::cbrt(0.005) + U(rng) * (std::cbrt(0.43) - std::cbrt(0.005)), 3);
-    p.eumelanin_ratio = 0.70 + 0.08 * U(rng);
-    p.blood = std::pow(std::pow(0.001, 0.25) + U(rng) * (std::pow(0.2, 0.25) - std::pow(0.001, 0.25)), 4);
-    p.oxygenation = 0.6 + 0.3 * U(rng);
-    p.thickness_um = 50 + 200 * U(rng);
-    return p;
-}
-
 double quantile(std::vector<double> v, double q) {
     std::sort(v.begin(), v.end());
     return v[size_t(q * double(v.size() - 1))];
@@ -57,7 +45,7 @@ std::vector<double> closure(CacheRefine refine, int tones, uint64_t seed, bool f
     std::mt19937_64 rng(seed);
     std::vector<double> de;
     for (int i = 0; i < tones; ++i) {
-        ForwardColor c = f.color(random_typical(rng));
+        ForwardColor c = f.color(testing::random_typical(rng));
         InverseResult r = cache().invert(inverse(), c.rgb_linear, refine, fallback);
         ForwardColor back = f.color(r.params);
         EXPECT_FALSE(back.clamped) << "tone " << i;
@@ -118,7 +106,7 @@ TEST(RgbCache, SaveLoadRoundTrip) {
     EXPECT_EQ(c.solved_points(), cache().solved_points());
     std::mt19937_64 rng(2);
     for (int i = 0; i < 50; ++i) {
-        Eigen::Vector3d rgb = inverse().forward().color(random_typical(rng)).rgb_linear;
+        Eigen::Vector3d rgb = inverse().forward().color(testing::random_typical(rng)).rgb_linear;
         float q[3] = {float(rgb[0]), float(rgb[1]), float(rgb[2])};
         FitVector a, b;
         ASSERT_TRUE(cache().lookup(q, a)) << rgb.transpose();
@@ -201,7 +189,7 @@ TEST(RgbCache, BatchEqualsSingle) {
     std::mt19937_64 rng(5);
     std::vector<float> rgb;
     for (int i = 0; i < 256; ++i) {
-        Eigen::Vector3d c = inverse().forward().color(random_typical(rng)).rgb_linear;
+        Eigen::Vector3d c = inverse().forward().color(testing::random_typical(rng)).rgb_linear;
         for (int k = 0; k < 3; ++k) rgb.push_back(float(c[k]));
     }
     std::vector<CacheSample> out(256);
