@@ -87,6 +87,20 @@ std::vector<T> read_dataset(const H5::Group& g, const std::string& name, size_t 
                                  " values, the grid needs " + std::to_string(expect));
     std::vector<T> v(expect);
     try {
+        // A corrupted layout message can claim less raw storage than the shape needs, and
+        // HDF5 1.10 then copies past its own buffer (found by ASan on bit-flipped tables).
+        // Uncompressed datasets must hold exactly their bytes; refuse anything else unread.
+        H5D_layout_t layout = ds.getCreatePlist().getLayout();
+        if ((layout == H5D_CONTIGUOUS || layout == H5D_COMPACT) && expect &&
+            ds.getStorageSize() != hsize_t(expect * sizeof(T)))
+            throw std::runtime_error(path + ": dataset '" + name + "' stores " +
+                                     std::to_string(ds.getStorageSize()) + " bytes, its shape needs " +
+                                     std::to_string(expect * sizeof(T)) +
+                                     ": the file is damaged; re-bake or restore it");
+        if (ds.getDataType().getSize() != sizeof(T))
+            throw std::runtime_error(path + ": dataset '" + name + "' has elements of " +
+                                     std::to_string(ds.getDataType().getSize()) + " bytes, expected " +
+                                     std::to_string(sizeof(T)) + ": the file is damaged or not a skinspace table");
         if (expect) ds.read(v.data(), h5type<T>());
     } catch (const H5::Exception& e) {
         throw std::runtime_error(path + ": dataset '" + name + "' cannot be read (" +
