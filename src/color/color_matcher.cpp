@@ -1,4 +1,5 @@
 #include "color/color_matcher.h"
+#include "core/format.h"
 
 #include <algorithm>
 #include <cmath>
@@ -8,12 +9,6 @@
 namespace skinspace {
 namespace {
 
-std::string nm_text(double nm) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%g", nm);
-    return buf;
-}
-
 void check_grid(const std::vector<double>& g) {
     if (g.empty()) throw std::invalid_argument("ColorMatcher: empty wavelength grid");
     for (size_t i = 0; i < g.size(); ++i) {
@@ -22,15 +17,15 @@ void check_grid(const std::vector<double>& g) {
                                         " is not finite");
         if (i > 0 && !(g[i] > g[i - 1]))
             throw std::invalid_argument("ColorMatcher: wavelengths must increase strictly; " +
-                                        nm_text(g[i]) + " nm follows " + nm_text(g[i - 1]) + " nm");
+                                        format_number(g[i]) + " nm follows " + format_number(g[i - 1]) + " nm");
     }
     const bool any_inside = std::any_of(g.begin(), g.end(), [](double nm) {
         return nm >= k_color_min_nm && nm <= k_color_max_nm;
     });
     if (!any_inside)
-        throw std::invalid_argument("ColorMatcher: the grid " + nm_text(g.front()) + "-" +
-                                    nm_text(g.back()) + " nm has no sample inside " +
-                                    nm_text(k_color_min_nm) + "-" + nm_text(k_color_max_nm) +
+        throw std::invalid_argument("ColorMatcher: the grid " + format_number(g.front()) + "-" +
+                                    format_number(g.back()) + " nm has no sample inside " +
+                                    format_number(k_color_min_nm) + "-" + format_number(k_color_max_nm) +
                                     " nm; colour needs at least one");
 }
 
@@ -83,11 +78,11 @@ ColorMatcher::ColorMatcher(std::vector<double> wavelength_nm, const Illuminant& 
 
     std::string note;
     if (g.front() > k_color_min_nm)
-        note = nm_text(k_color_min_nm) + "-" + nm_text(g.front()) + " nm held at the " +
-               nm_text(g.front()) + " nm value";
+        note = format_number(k_color_min_nm) + "-" + format_number(g.front()) + " nm held at the " +
+               format_number(g.front()) + " nm value";
     if (g.back() < k_color_max_nm)
-        note += (note.empty() ? "" : "; ") + nm_text(g.back()) + "-" + nm_text(k_color_max_nm) +
-                " nm held at the " + nm_text(g.back()) + " nm value";
+        note += (note.empty() ? "" : "; ") + format_number(g.back()) + "-" + format_number(k_color_max_nm) +
+                " nm held at the " + format_number(g.back()) + " nm value";
     m_extrapolation_note = note;
 }
 

@@ -1,4 +1,5 @@
 #include "color/spectra_csv.h"
+#include "core/format.h"
 
 #include <cmath>
 #include <cstdio>
@@ -9,12 +10,6 @@
 
 namespace skinspace {
 namespace {
-
-std::string nm(double v) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%g", v);
-    return buf;
-}
 
 // Fills one column in place and returns the human-readable fill notes (without the prefix).
 std::vector<std::string> fill_spectrum(const CsvTable& t, size_t s, std::vector<double>& v,
@@ -42,14 +37,14 @@ std::vector<std::string> fill_spectrum(const CsvTable& t, size_t s, std::vector<
                                  " measured value(s); at least 2 are needed (fill the column or "
                                  "remove it)");
     if (!inside)
-        throw std::runtime_error(where + " has no measured value inside " + nm(k_color_min_nm) +
-                                 "-" + nm(k_color_max_nm) + " nm (measured " + nm(x[first]) + "-" +
-                                 nm(x[last]) + " nm); colour needs at least one");
+        throw std::runtime_error(where + " has no measured value inside " + format_number(k_color_min_nm) +
+                                 "-" + format_number(k_color_max_nm) + " nm (measured " + format_number(x[first]) + "-" +
+                                 format_number(x[last]) + " nm); colour needs at least one");
 
     std::vector<std::string> notes;
     if (x[first] > k_color_min_nm)
-        notes.push_back(nm(k_color_min_nm) + "-" + nm(x[first]) + " nm held at the " +
-                        nm(x[first]) + " nm value");
+        notes.push_back(format_number(k_color_min_nm) + "-" + format_number(x[first]) + " nm held at the " +
+                        format_number(x[first]) + " nm value");
     for (size_t i = 0; i < first; ++i) v[i] = v[first];
     for (size_t i = last + 1; i < n; ++i) v[i] = v[last];
     for (size_t i = first + 1; i < last;) {
@@ -64,14 +59,14 @@ std::vector<std::string> fill_spectrum(const CsvTable& t, size_t s, std::vector<
             const double t_k = (x[k] - x[lo]) / (x[hi] - x[lo]);
             v[k] = v[lo] + t_k * (v[hi] - v[lo]);
         }
-        std::string note = nm(x[i]) + "-" + nm(x[j - 1]) + " nm interpolated between " +
-                           nm(x[lo]) + " and " + nm(x[hi]) + " nm";
+        std::string note = format_number(x[i]) + "-" + format_number(x[j - 1]) + " nm interpolated between " +
+                           format_number(x[lo]) + " and " + format_number(x[hi]) + " nm";
         if (x[j - 1] < k_color_min_nm || x[i] > k_color_max_nm) note += " (no effect on colour)";
         notes.push_back(note);
         i = j;
     }
     if (x[last] < k_color_max_nm)
-        notes.push_back(nm(x[last]) + "-" + nm(k_color_max_nm) + " nm held at the " + nm(x[last]) +
+        notes.push_back(format_number(x[last]) + "-" + format_number(k_color_max_nm) + " nm held at the " + format_number(x[last]) +
                         " nm value");
     return notes;
 }

@@ -1,4 +1,5 @@
 #include "config/toml_reader.h"
+#include "core/format.h"
 
 #include <cmath>
 #include <filesystem>
@@ -12,14 +13,7 @@
 namespace skinspace {
 namespace {
 
-std::string fmt(double v) {
-    std::ostringstream s;
-    s.precision(9);
-    s << v;
-    return s.str();
-}
-
-std::string range_text(double lo, double hi) { return "[" + fmt(lo) + ", " + fmt(hi) + "]"; }
+std::string range_text(double lo, double hi) { return "[" + format_number(lo, 9) + ", " + format_number(hi, 9) + "]"; }
 
 void collect_leaves(const toml::table& t, const std::string& prefix,
                     std::vector<std::pair<std::string, const toml::node*>>& out) {
@@ -98,7 +92,7 @@ double TomlReader::number(const std::string& key, double min, double max) {
     std::optional<double> v = n.value<double>();
     if (!v || !n.is_number()) fail(key, "expected a number, valid range " + range_text(min, max));
     if (!std::isfinite(*v) || *v < min || *v > max)
-        fail(key, "value " + fmt(*v) + " is outside the valid range " + range_text(min, max));
+        fail(key, "value " + format_number(*v, 9) + " is outside the valid range " + range_text(min, max));
     return *v;
 }
 
@@ -148,7 +142,7 @@ std::vector<double> TomlReader::numbers(const std::string& key, double min, doub
         auto v = e.value<double>();
         if (!v || !e.is_number()) fail(key, "every element must be a number");
         if (!std::isfinite(*v) || *v < min || *v > max)
-            fail(key, "element " + fmt(*v) + " is outside the valid range " + range_text(min, max));
+            fail(key, "element " + format_number(*v, 9) + " is outside the valid range " + range_text(min, max));
         out.push_back(*v);
     }
     return out;
@@ -175,7 +169,7 @@ std::pair<double, double> TomlReader::range(const std::string& key, const std::s
     double a = number(key + ".min", lo, hi);
     double b = number(key + ".max", lo, hi);
     if (!(a < b))
-        fail(key, "inverted or empty range: min " + fmt(a) + " must be below max " + fmt(b));
+        fail(key, "inverted or empty range: min " + format_number(a, 9) + " must be below max " + format_number(b, 9));
     std::string u = string(key + ".unit");
     if (u != unit) fail(key + ".unit", "unit '" + u + "' is wrong, expected '" + unit + "'");
     string(key + ".source");

@@ -1,4 +1,5 @@
 #include "core/csv_table.h"
+#include "core/format.h"
 
 #include <cerrno>
 #include <cmath>
@@ -25,13 +26,6 @@ std::vector<std::string> split(const std::string& line) {
     while (std::getline(in, cell, ',')) out.push_back(trim(cell));
     if (!line.empty() && line.back() == ',') out.push_back("");
     return out;
-}
-
-std::string number_text(double v) {
-    std::ostringstream s;
-    s.precision(9);
-    s << v;
-    return s.str();
 }
 
 [[noreturn]] void fail(const std::string& path, int line, int col, const std::string& what) {
@@ -102,7 +96,7 @@ CsvTable parse_csv_table(const std::string& text, const std::string& path,
                 if (options.require_increasing_x && !t.x.empty() && !(v > t.x.back()))
                     fail(path, line_no, 1,
                          t.names[0] + " " + cells[0] + " does not increase (previous row " +
-                             number_text(t.x.back()) + "); rows must be sorted, no duplicates");
+                             format_number(t.x.back(), 9) + "); rows must be sorted, no duplicates");
                 t.x.push_back(v);
             } else {
                 t.columns[j - 1].push_back(v);

@@ -1,4 +1,5 @@
 #include "physics/skin_optics.h"
+#include "core/format.h"
 
 #include <cmath>
 #include <sstream>
@@ -17,13 +18,6 @@ constexpr double kLn10 = 2.302585092994046;
 Tabulated column(const std::string& path, const std::string& name) {
     CsvTable t = read_csv_table(path);
     return Tabulated(t.x, t.columns[t.column(name)], 0.0);
-}
-
-std::string fmt(double v) {
-    std::ostringstream s;
-    s.precision(6);
-    s << v;
-    return s.str();
 }
 
 }  // namespace
@@ -104,21 +98,21 @@ double SkinOptics::max_wavelength_nm() const {
 void SkinOptics::check_wavelength(double l) const {
     double lo = min_wavelength_nm(), hi = max_wavelength_nm();
     if (!(l >= lo && l <= hi))
-        throw std::invalid_argument("wavelength " + fmt(l) + " nm is outside the model's data (" +
-                                    fmt(lo) + "-" + fmt(hi) +
+        throw std::invalid_argument("wavelength " + format_number(l) + " nm is outside the model's data (" +
+                                    format_number(lo) + "-" + format_number(hi) +
                                     " nm, limited by the haemoglobin and water tables)");
     double gl = g(l);
     if (!(gl > -1 && gl < 1))
-        throw std::invalid_argument("anisotropy g = " + fmt(gl) + " at " + fmt(l) +
+        throw std::invalid_argument("anisotropy g = " + format_number(gl) + " at " + format_number(l) +
                                     " nm is outside (-1, 1); check scattering.g_* in the model config");
 }
 
 void SkinOptics::check_params(const SkinParams& p) const {
     auto chk = [](const char* name, double v, const ParameterRange& r) {
         if (!(v >= r.min && v <= r.max))
-            throw std::invalid_argument(std::string(name) + " = " + fmt(v) +
-                                        " is outside the model range [" + fmt(r.min) + ", " +
-                                        fmt(r.max) + "]");
+            throw std::invalid_argument(std::string(name) + " = " + format_number(v) +
+                                        " is outside the model range [" + format_number(r.min) + ", " +
+                                        format_number(r.max) + "]");
     };
     chk("melanin", p.melanin, m_config.melanin);
     chk("eumelanin_ratio", p.eumelanin_ratio, m_config.eumelanin_ratio);
