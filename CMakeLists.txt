@@ -17,6 +17,10 @@ option(SKINSPACE_BUILD_BENCH "Build the Google Benchmark tools" ON)
 
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OCIO REQUIRED IMPORTED_TARGET OpenColorIO)
+# OpenEXR carries the maps; OpenImageIO reads the other image formats. Both through pkg-config:
+# Debian 12's OpenImageIO CMake package wants openimageio-tools and OpenCV headers.
+pkg_check_modules(OPENEXR REQUIRED IMPORTED_TARGET OpenEXR)
+pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(HDF5 REQUIRED COMPONENTS CXX)
@@ -70,9 +74,10 @@ target_compile_definitions(skinspace_table PRIVATE EIGEN_DONT_PARALLELIZE)
 skinspace_stage(forward DEPS skinspace_table)
 skinspace_stage(inverse DEPS skinspace_forward)
 target_link_libraries(skinspace_inverse PUBLIC lz4)
+skinspace_stage(image DEPS skinspace_inverse PkgConfig::OPENEXR PkgConfig::OIIO OpenMP::OpenMP_CXX)
 
 add_library(skinspace INTERFACE)
-target_link_libraries(skinspace INTERFACE skinspace_inverse)
+target_link_libraries(skinspace INTERFACE skinspace_image)
 
 file(GLOB cli_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tools/skinspace/*.cpp)
 add_executable(skinspace_cli ${cli_srcs})

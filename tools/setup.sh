@@ -14,7 +14,7 @@ packages=(
   build-essential cmake ninja-build pkg-config git
   libeigen3-dev libopencolorio-dev opencolorio-tools libhdf5-dev
   libgtest-dev libbenchmark-dev libcli11-dev libtomlplusplus-dev libomp-dev
-  liblz4-dev libflann-dev libopenexr-dev
+  liblz4-dev libflann-dev libopenexr-dev libopenimageio-dev openexr
 )
 missing=()
 for p in "${packages[@]}"; do

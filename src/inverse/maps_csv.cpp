@@ -231,4 +231,28 @@ std::string results_csv(const RgbCsv& in, const std::vector<InverseResult>& res)
 
 }  // namespace
 
+RgbCache load_or_build_full_cache(const InverseMap& inverse, const std::string& table_path, bool progress) {
+    const std::string p = cache_path_for(table_path.empty() ? default_table_path() : table_path);
+    std::string why = "there is none";
+    if (std::filesystem::exists(p)) {
+        try {
+            return RgbCache::load(p, inverse.forward().table());
+        } catch (const std::exception& e) {
+            why = std::string("it cannot be used (") + e.what() + ")";
+        }
+    }
+    std::fprintf(stderr, "skinspace: note: RGB cache '%s': %s; building it (64^3, about 15 s)\n", p.c_str(),
+                 why.c_str());
+    RgbCacheOptions o;
+    o.progress = progress;
+    RgbCache cache = RgbCache::build(inverse, o);
+    try {
+        cache.save(p);
+        std::fprintf(stderr, "skinspace: note: saved the RGB cache to '%s'\n", p.c_str());
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "skinspace: note: could not save the RGB cache (%s); it is used from memory\n", e.what());
+    }
+    return cache;
+}
+
 }  // namespace skinspace

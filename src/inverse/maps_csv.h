@@ -68,5 +68,10 @@ std::string invert_csv(const InverseMap& inverse, const RgbCache& cache, CacheRe
 // refused when built from another table), else a coarse one (32^3, no continuation) built in
 // memory with a note on stderr.
 RgbCache load_or_build_cache(const InverseMap& inverse, const std::string& table_path);
+// For textures (millions of colours, where a coarse cache's untrusted cells would cost more
+// than a full build): loads <table>.cache when it exists and was built from this table;
+// otherwise builds the full default cache (64^3, ~15 s on 2 cores) and saves it there
+// atomically when the directory is writable (a note on stderr says which).
+RgbCache load_or_build_full_cache(const InverseMap& inverse, const std::string& table_path, bool progress);
 
 }  // namespace skinspace

@@ -531,7 +531,23 @@ bool RgbCache::lookup(const float rgb[3], FitVector& x, bool* edge) const {
     return true;
 }
 
-void RgbCache::lookup_batch(const float* rgb, size_t n, CacheSample* out) const {
+bool RgbCache::lookup_uncertainty(const float rgb[3], float out[kFitDims]) const {
+    float acc[kStride], w[8];
+    size_t base = 0;
+    if (!interpolate(rgb, acc, w, base)) return false;
+    float a[kFitDims] = {};
+    for (int c = 0; c < 8; ++c) {
+        const size_t p = base * kStride + m_corner[c];
+        if (m_x[p + 7] <= 0) continue;
+        const float* ac = &m_aux[(p / kStride) * kAux];
+        for (int k = 0; k < kFitDims; ++k) a[k] += w[c] * ac[k];
+    }
+    const float inv = 1.0f / acc[7];
+    for (int k = 0; k < kFitDims; ++k) out[k] = a[k] * inv;
+    return true;
+}
+
+void RgbCache::lookup_batch(const float* rgb, size_t n, CacheSample* out, float* uncertainty) const {
     // Blocks of kBlock colours: (1) lattice coordinates, vectorised (ln_f); (2) the 8-corner
     // gather, scalar; (3) natural parameters and occlusion.
     constexpr long kBlock = 256;
@@ -584,10 +600,12 @@ void RgbCache::lookup_batch(const float* rgb, size_t n, CacheSample* out) const 
         }
         for (long j = 0; j < m; ++j) {
             CacheSample& s = out[i0 + j];
+            float* unc = uncertainty ? uncertainty + size_t(i0 + j) * kFitDims : nullptr;
             if (cell[j] < 0) {
                 for (float& p : s.params) p = NAN;
                 s.occlusion = NAN;
                 s.flags = 0;
+                if (unc) std::fill(unc, unc + kFitDims, NAN);
                 continue;
             }
             const size_t base = size_t(cell[j]);
@@ -602,9 +620,23 @@ void RgbCache::lookup_batch(const float* rgb, size_t n, CacheSample* out) const 
                 for (float& p : s.params) p = NAN;
                 s.occlusion = NAN;
                 s.flags = 0;
+                if (unc) std::fill(unc, unc + kFitDims, NAN);
                 continue;
             }
             const float inv = 1.0f / acc[7];
+            if (unc) {
+                // Over the solved corners only (an unsolved point's aux is zero, its weight
+                // excluded by the renormalisation below), as lookup_uncertainty.
+                float a[kFitDims] = {};
+                for (int c = 0; c < 8; ++c) {
+                    const size_t pnt = base + m_corner[c] / kStride;
+                    if (!(m_x[pnt * kStride + 7] > 0)) continue;
+                    const float w = g0[c >> 2] * g1[(c >> 1) & 1] * g2[c & 1];
+                    const float* ac = &m_aux[pnt * kAux];
+                    for (int k = 0; k < kFitDims; ++k) a[k] += w * ac[k];
+                }
+                for (int k = 0; k < kFitDims; ++k) unc[k] = a[k] * inv;
+            }
             for (int d = 0; d < kParamCount; ++d) s.params[d] = warp_inverse_f(m_warp[d], acc[d] * inv);
             s.occlusion = exp_neg_f(acc[5] * inv);
             s.flags = uint8_t(kCacheHit | (acc[7] < 0.9999f ? kCacheEdge : 0) | (x[6] > 0 ? kCacheTrusted : 0));

@@ -104,10 +104,15 @@ public:
     // Interpolated fit vector (u, ln o) of a linear sRGB colour; false on a miss. `edge`, if
     // given, is set when some corners were unsolved.
     bool lookup(const float rgb[3], FitVector& x, bool* edge = nullptr) const;
+    // Interpolated uncertainties (the five parameters, then occlusion; as InverseResult) over
+    // the solved corners of the colour's cell; false on a miss (out left untouched).
+    bool lookup_uncertainty(const float rgb[3], float out[kFitDims]) const;
     // The fast path: rgb n x 3 linear sRGB (row-major) -> n samples. A miss gives params = NaN,
     // occlusion = NaN, flags = 0. No residual is computed (kCacheTrusted says whether the cell
     // passed the build's check). OpenMP over blocks of 256 colours.
-    void lookup_batch(const float* rgb, size_t n, CacheSample* out) const;
+    // With `uncertainty` (n x kFitDims floats), also the interpolated uncertainties of each
+    // hit (as lookup_uncertainty; NaN on a miss).
+    void lookup_batch(const float* rgb, size_t n, CacheSample* out, float* uncertainty = nullptr) const;
 
     // A full InverseResult: interpolated start, optional refinement (inverse.invert_from),
     // true residual through the forward map, uncertainties interpolated from the lattice.

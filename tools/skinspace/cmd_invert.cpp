@@ -1,68 +1,146 @@
-// skinspace invert: RGB albedo (CSV) -> skin parameters + occlusion (CSV).
+// skinspace invert: RGB albedo (an image, or a CSV of colours) -> skin parameters + occlusion.
+#include <cstdio>
 #include <stdexcept>
+
+#include <omp.h>
 
 #include "color/ocio_convert.h"
 #include "commands.h"
 #include "core/atomic_file.h"
+#include "image/exr_layers.h"
+#include "image/previews.h"
+#include "image/rgb_reader.h"
+#include "core/paths.h"
+#include "image/texture_invert.h"
 #include "inverse/maps_csv.h"
 
 namespace skinspace::cli {
 
+namespace {
+
+CacheRefine parse_refine(const std::string& s) {
+    if (s == "never") return CacheRefine::never;
+    if (s == "always") return CacheRefine::always;
+    if (s == "untrusted") return CacheRefine::untrusted;
+    throw std::invalid_argument("--refine '" + s + "' is not one of: never, untrusted, always");
+}
+
+}  // namespace
+
 void add_invert_command(CLI::App& app) {
     auto* cmd = app.add_subcommand(
         "invert",
-        "RGB albedo -> skin parameters and occlusion o (rgb = o * albedo(parameters)), by kNN "
-        "over the table colours and a bounded fit through the forward map.\n"
-        "Input CSV (header, any column order): r,g,b in --colorspace.\n"
-        "Output CSV: r,g,b (as given), melanin,eumelanin_ratio,blood,oxygenation,thickness_um, "
-        "occlusion, residual_de00 (CIEDE2000 of the fit), in_gamut (1 = the colour is explained "
-        "within 1 dE00; 0 for colours outside the skin gamut, negative or zero channels), and "
-        "uncertainty_<name> for the five parameters and occlusion (spread of the parameter "
-        "among table colours within ~1 dE00 of the input, natural units).");
+        "RGB albedo -> skin parameters and occlusion o (rgb = o * albedo(parameters)).\n"
+        "Image mode: `skinspace invert IMAGE -o maps.exr`: EXR (half/float, any layer), PNG, JPEG, TIFF; "
+        "writes one multi-layer EXR (albedo.R/G/B in linear Rec.709, params.*, fit.residual_de00, fit.in_gamut, "
+        "fit.mask, uncertainty.*), lossless, streamed in strips.\n"
+        "CSV mode: `skinspace invert --rgb-csv C.csv -o P.csv`: columns r,g,b -> r,g,b, melanin, eumelanin_ratio, "
+        "blood, oxygenation, thickness_um, occlusion, residual_de00 (CIEDE2000 of the fit), in_gamut (1 = explained "
+        "within 1 dE00), uncertainty_<name> (spread among colours within ~1 dE00, natural units).");
     struct Opts {
-        std::string table, rgb_csv, output, method = "flann";
-        std::string colorspace = kWorkingColorSpace;
-        std::string refine = "untrusted";
+        std::string image, table, rgb_csv, output, method, colorspace, ocio_config, mask, layer, previews;
+        std::string refine = "untrusted", compression = "piz";
+        int strip_rows = 64, zip_level = 4;
+        bool quiet = false, full_float = false;
     };
     auto o = std::make_shared<Opts>();
+    cmd->add_option("image", o->image, "input image (EXR, PNG, JPEG, TIFF); or use --rgb-csv");
     cmd->add_option("--table", o->table, "table file (default lut/default.h5)");
-    cmd->add_option("--rgb-csv", o->rgb_csv, "colour CSV with columns r,g,b")->required();
+    cmd->add_option("--rgb-csv", o->rgb_csv, "colour CSV with columns r,g,b (instead of an image)");
     cmd->add_option("--colorspace", o->colorspace,
-                    "OCIO colour space of the input (default \"Linear Rec.709 (sRGB)\", the working space)");
+                    "OCIO colour space of the input (names of the shipped config, or of --ocio-config / $OCIO). "
+                    "Default: images: EXR and float TIFF \"Linear Rec.709 (sRGB)\", 8/16-bit files \"sRGB - Texture\"; "
+                    "CSV: \"Linear Rec.709 (sRGB)\"");
+    cmd->add_option("--ocio-config", o->ocio_config, "OCIO config for --colorspace (default: $OCIO, else the shipped one)");
     cmd->add_option("--method", o->method,
-                    "flann (default) | cache: trilinear lookup in the RGB cache <table>.cache (see "
-                    "`skinspace build-cache`; built in memory when absent), then the fit from that "
-                    "start; colours outside the cache fall back to flann (mlp: not available yet)");
+                    "cache (default for images): trilinear lookup in the RGB cache <table>.cache (built and saved "
+                    "when absent), the fit where the cache cell is untrusted; flann (default for CSV): kNN over the "
+                    "table colours + the fit for every distinct colour (mlp: not available yet)");
     cmd->add_option("--refine", o->refine,
-                    "with --method cache: when to run the fit from the interpolated start: never "
-                    "(lookup only, fastest), untrusted (default: in cells whose interpolation failed "
-                    "the build's check), always; residual_de00 is the true one in every mode");
-    cmd->add_option("-o,--output", o->output, "output CSV (written atomically)")->required();
+                    "with --method cache: when to run the fit from the interpolated start: never (lookup only), "
+                    "untrusted (default), always; residual_de00 is the true one in every mode");
+    cmd->add_option("--mask", o->mask, "image mode: weight image of the same size; pixels with weight <= 0.5 are not inverted");
+    cmd->add_option("--layer", o->layer, "image mode: EXR layer holding R, G, B (default: the plain R, G, B)");
+    cmd->add_option("--previews", o->previews, "image mode: also write a PNG preview of each map with a colour bar into DIR");
+    cmd->add_option("--compression", o->compression, "image mode: EXR compression, lossless: piz (default), zip, zips, rle, none");
+    cmd->add_option("--zip-level", o->zip_level, "image mode: zip / zips effort, 1 (fastest) .. 9 (smallest); default 4")
+        ->check(CLI::Range(1, 9));
+    cmd->add_flag("--float", o->full_float,
+                  "image mode: store params.* as FLOAT (default HALF: relative step 4.9e-4, far below the "
+                  "inversion's uncertainty, and faster to write)");
+    cmd->add_option("--strip-rows", o->strip_rows, "image mode: rows per streamed strip (memory ~0.3 KB x width x rows)")
+        ->check(CLI::Range(1, 1 << 20));
+    cmd->add_flag("-q,--quiet", o->quiet, "no progress or summary on stderr");
+    cmd->add_option("-o,--output", o->output, "output (maps EXR for an image, CSV for --rgb-csv; written atomically)")
+        ->required();
     cmd->callback([o]() {
-        if (o->method == "mlp")
-            throw std::invalid_argument("--method mlp is not available yet; use --method flann or cache");
-        if (o->method != "flann" && o->method != "cache")
-            throw std::invalid_argument("--method '" + o->method + "' is not one of: flann, cache (mlp: not available yet)");
-        CacheRefine refine = CacheRefine::untrusted;
-        if (o->refine == "never") refine = CacheRefine::never;
-        else if (o->refine == "always") refine = CacheRefine::always;
-        else if (o->refine != "untrusted")
-            throw std::invalid_argument("--refine '" + o->refine + "' is not one of: never, untrusted, always");
-        if (o->refine != "untrusted" && o->method != "cache")
+        if (o->image.empty() == o->rgb_csv.empty())
+            throw std::invalid_argument(o->image.empty() ? "give an input image or --rgb-csv C.csv"
+                                                         : "give either an input image or --rgb-csv, not both");
+        const bool image = !o->image.empty();
+        std::string method = o->method.empty() ? (image ? "cache" : "flann") : o->method;
+        if (method == "mlp")
+            throw std::invalid_argument("--method mlp is not available yet; use --method cache or flann");
+        if (method != "flann" && method != "cache")
+            throw std::invalid_argument("--method '" + method + "' is not one of: cache, flann (mlp: not available yet)");
+        const CacheRefine refine = parse_refine(o->refine);
+        if (o->refine != "untrusted" && method != "cache")
             throw std::invalid_argument("--refine applies to --method cache only");
-        ColorSpaceConverter converter;
-        const std::string src = converter.canonical_name(o->colorspace);  // throws listing the valid names
-        RgbCsv in = read_rgb_csv(o->rgb_csv);
-        std::vector<float> working = in.rgb;
-        if (src != converter.canonical_name(kWorkingColorSpace))
-            converter.convert_rgb(working.data(), working.size() / 3, src, kWorkingColorSpace);
-        InverseMap inverse(std::make_shared<const ForwardMap>(load_map_table(o->table)));
-        if (o->method == "cache") {
-            RgbCache cache = load_or_build_cache(inverse, o->table);
-            write_file_atomically(o->output, invert_csv(inverse, cache, refine, in, working));
-        } else {
-            write_file_atomically(o->output, invert_csv(inverse, in, working));
+        if (!image && (!o->mask.empty() || !o->layer.empty() || !o->previews.empty() || !o->ocio_config.empty()))
+            throw std::invalid_argument("--mask, --layer, --previews and --ocio-config apply to an input image only");
+
+        if (!image) {
+            ColorSpaceConverter converter;
+            const std::string space = o->colorspace.empty() ? kWorkingColorSpace : o->colorspace;
+            const std::string src = converter.canonical_name(space);  // throws listing the valid names
+            RgbCsv in = read_rgb_csv(o->rgb_csv);
+            std::vector<float> working = in.rgb;
+            if (src != converter.canonical_name(kWorkingColorSpace))
+                converter.convert_rgb(working.data(), working.size() / 3, src, kWorkingColorSpace);
+            InverseMap inverse(std::make_shared<const ForwardMap>(load_map_table(o->table)));
+            if (method == "cache") {
+                RgbCache cache = load_or_build_cache(inverse, o->table);
+                write_file_atomically(o->output, invert_csv(inverse, cache, refine, in, working));
+            } else {
+                write_file_atomically(o->output, invert_csv(inverse, in, working));
+            }
+            return;
         }
+
+        set_exr_threads(omp_get_max_threads());
+        TextureInvertOptions opt;
+        opt.method = method;
+        opt.refine = refine;
+        opt.color_space = o->colorspace;
+        opt.ocio_config = o->ocio_config;
+        opt.layer = o->layer;
+        opt.mask_path = o->mask;
+        opt.table_path = o->table.empty() ? default_table_path() : o->table;
+        opt.strip_rows = o->strip_rows;
+        opt.progress = !o->quiet;
+        opt.exr.compression = o->compression;
+        opt.exr.zip_level = o->zip_level;
+        opt.half_params = !o->full_float;
+        // Open the input first: a bad image fails before the table and cache are loaded.
+        check_rgb_image(o->image, o->layer);
+        InverseMap inverse(std::make_shared<const ForwardMap>(load_map_table(o->table)));
+        std::unique_ptr<RgbCache> cache;
+        if (method == "cache")
+            cache = std::make_unique<RgbCache>(load_or_build_full_cache(inverse, o->table, !o->quiet));
+        const TextureInvertSummary s = invert_texture(inverse, cache.get(), o->image, o->output, opt);
+        if (!o->quiet)
+            std::fprintf(stderr,
+                         "skinspace: inverted %llu of %llu pixels (%d x %d, %s -> working linear Rec.709, method %s): "
+                         "%llu in gamut (cache: %llu taken, %llu distinct colours refined, %llu missed), residual dE00 median %.3f p99 %.3f; bad input pixels: %llu non-finite, %llu "
+                         "zero or negative (flagged in_gamut 0); seconds: read %.2f convert %.2f invert %.2f write %.2f\n",
+                         (unsigned long long)s.inverted, (unsigned long long)s.pixels, s.width, s.height,
+                         s.source_color_space.c_str(), method.c_str(), (unsigned long long)s.in_gamut,
+                         (unsigned long long)s.cache.taken, (unsigned long long)s.cache.refined_distinct,
+                         (unsigned long long)s.cache.misses,
+                         s.residual_median_de00, s.residual_p99_de00, (unsigned long long)s.non_finite,
+                         (unsigned long long)s.non_positive, s.seconds_read, s.seconds_convert, s.seconds_invert,
+                         s.seconds_write);
+        if (!o->previews.empty()) write_map_previews(o->output, o->previews);
     });
 }
 

@@ -14,5 +14,8 @@ void add_info_command(CLI::App& app);
 void add_forward_command(CLI::App& app);
 void add_invert_command(CLI::App& app);
 void add_build_cache_command(CLI::App& app);
+void add_reconstruct_command(CLI::App& app);
+void add_edit_command(CLI::App& app);
+void add_demo_command(CLI::App& app);
 
 }  // namespace skinspace::cli

@@ -20,6 +20,9 @@ int main(int argc, char** argv) {
     skinspace::cli::add_forward_command(app);
     skinspace::cli::add_invert_command(app);
     skinspace::cli::add_build_cache_command(app);
+    skinspace::cli::add_reconstruct_command(app);
+    skinspace::cli::add_edit_command(app);
+    skinspace::cli::add_demo_command(app);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

@@ -1,0 +1,128 @@
+#include "image/cache_texture.h"
+
+#include <cmath>
+#include <cstring>
+#include <unordered_map>
+#include <vector>
+
+#include "color/ciede2000.h"
+#include "color/cielab.h"
+#include "color/srgb.h"
+
+namespace skinspace {
+
+namespace {
+
+struct ColorKey {
+    uint32_t c[3];
+    bool operator==(const ColorKey& o) const { return c[0] == o.c[0] && c[1] == o.c[1] && c[2] == o.c[2]; }
+};
+struct ColorKeyHash {
+    size_t operator()(const ColorKey& k) const {
+        uint64_t h = k.c[0] * 0x9E3779B97F4A7C15ull;
+        h ^= (h >> 29) + k.c[1] * 0xBF58476D1CE4E5B9ull;
+        h ^= (h >> 31) + k.c[2] * 0x94D049BB133111EBull;
+        return size_t(h ^ (h >> 32));
+    }
+};
+
+}  // namespace
+
+void invert_with_cache(const InverseMap& inverse, const RgbCache& cache, CacheRefine refine, const float* rgb,
+                       size_t n, InverseResult* out, double refine_above_de00, CacheTextureStats* stats) {
+    if (n == 0) return;
+    // Scratch reused across calls (a texture calls once a strip): fresh vectors every strip
+    // cost more in page faults than the lookups themselves.
+    // (References taken here: inside the OpenMP regions below a thread_local name would
+    // resolve to each worker's own, empty, instance.)
+    struct Scratch {
+        std::vector<CacheSample> samples;
+        std::vector<float> unc;
+        std::vector<size_t> hits, slow;
+        std::vector<SkinParams> params;
+        std::vector<ForwardColor> colors;
+        std::vector<uint8_t> taken;
+    };
+    thread_local Scratch scratch;
+    auto& samples = scratch.samples;
+    auto& unc = scratch.unc;
+    auto& hits = scratch.hits;
+    auto& slow = scratch.slow;
+    auto& params = scratch.params;
+    auto& colors = scratch.colors;
+    auto& taken = scratch.taken;
+    samples.resize(n);
+    unc.resize(n * size_t(kFitDims));
+    cache.lookup_batch(rgb, n, samples.data(), unc.data());
+    hits.clear();
+    for (size_t i = 0; i < n; ++i)
+        if (samples[i].flags & kCacheHit) hits.push_back(i);
+
+    // The true residual of every hit's interpolated solution.
+    const ForwardMap& forward = inverse.forward();
+    const double in_gamut_de00 = inverse.options().in_gamut_de00;
+    params.resize(hits.size());
+    for (size_t j = 0; j < hits.size(); ++j) {
+        const float* p = samples[hits[j]].params;
+        params[j] = SkinParams{p[0], p[1], p[2], p[3], p[4]};
+    }
+    colors.resize(hits.size());
+    if (refine != CacheRefine::always) forward.colors(params.data(), params.size(), colors.data());
+    const Eigen::Vector3d white = forward.white_xyz();
+    taken.assign(n, 0);
+    if (refine != CacheRefine::always) {
+#pragma omp parallel for schedule(static, 1024)
+        for (long jj = 0; jj < long(hits.size()); ++jj) {
+            const size_t j = size_t(jj), i = hits[j];
+            const CacheSample& s = samples[i];
+            InverseResult& r = out[i];
+            r.params = params[j];
+            r.occlusion = s.occlusion;
+            const Eigen::Vector3d target(rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2]);
+            const Eigen::Vector3d lab_target = xyz_to_lab(linear_srgb_to_xyz(target), white);
+            const Eigen::Vector3d lab = xyz_to_lab(double(s.occlusion) * colors[j].xyz, white);
+            r.residual_de00 = ciede2000(lab, lab_target);
+            if (!std::isfinite(r.residual_de00)) r.residual_de00 = kInvalidResidual;
+            r.in_gamut = target.minCoeff() > 0 && r.residual_de00 < in_gamut_de00;
+            const float* u = &unc[i * size_t(kFitDims)];
+            for (int d = 0; d < kParamCount; ++d) r.uncertainty[size_t(d)] = u[d];
+            r.occlusion_uncertainty = u[kParamCount];
+            const bool trusted = (s.flags & kCacheTrusted) && !(s.flags & kCacheEdge);
+            taken[i] = refine == CacheRefine::never || trusted || r.residual_de00 <= refine_above_de00;
+        }
+    }
+    slow.clear();
+    for (size_t i = 0; i < n; ++i)
+        if (!taken[i]) slow.push_back(i);
+    if (stats) {
+        stats->colors += n;
+        stats->taken += n - slow.size();
+        stats->misses += n - hits.size();
+    }
+
+    // Slow: each distinct colour once.
+    if (slow.empty()) return;
+    std::vector<size_t> unique;
+    std::vector<size_t> first(slow.size());
+    {
+        std::unordered_map<ColorKey, size_t, ColorKeyHash> seen;
+        seen.reserve(slow.size());
+        for (size_t j = 0; j < slow.size(); ++j) {
+            ColorKey key;
+            std::memcpy(key.c, rgb + 3 * slow[j], sizeof key.c);
+            auto [it, inserted] = seen.emplace(key, slow[j]);
+            if (inserted) unique.push_back(slow[j]);
+            first[j] = it->second;
+        }
+    }
+#pragma omp parallel for schedule(dynamic, 16)
+    for (long jj = 0; jj < long(unique.size()); ++jj) {
+        const size_t i = unique[size_t(jj)];
+        out[i] = cache.invert(inverse, Eigen::Vector3d(rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2]), refine, true);
+    }
+    for (size_t j = 0; j < slow.size(); ++j)
+        if (first[j] != slow[j]) out[slow[j]] = out[first[j]];
+    if (stats) stats->refined_distinct += unique.size();
+}
+
+}  // namespace skinspace

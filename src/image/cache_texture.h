@@ -1,0 +1,28 @@
+#pragma once
+// The texture fast path of the RGB-cube cache: many colours at once, with the same outputs as
+// RgbCache::invert (parameters, occlusion, true residual, in-gamut flag, uncertainties).
+//
+// Every hit's interpolated solution gets its true residual first, in one float batch through
+// the forward map (ForwardMap::colors) and CIEDE2000. With refine = untrusted, a hit is taken
+// as is when its cell is trusted (the build's centre check passed, 8 solved corners) or when
+// that residual is already <= refine_above_de00: the fit could only move it within the same
+// basin, by less than that. The others (and every colour with refine = always, and misses) go
+// through RgbCache::invert with FLANN fallback, each distinct colour (exact float bits) once.
+// refine = never takes every hit as is. So the residual of a taken colour is bounded by
+// refine_above_de00 or by the cell check, and the rest is the per-colour path's result
+// (tests/image/cache_texture_test.cpp compares both).
+// Thread-safety: const inputs; OpenMP inside.
+#include "inverse/inverse_map.h"
+#include "inverse/rgb_cache.h"
+
+namespace skinspace {
+
+struct CacheTextureStats {
+    size_t colors = 0, taken = 0, refined_distinct = 0, misses = 0;
+};
+
+void invert_with_cache(const InverseMap& inverse, const RgbCache& cache, CacheRefine refine, const float* rgb,
+                       size_t n, InverseResult* out, double refine_above_de00 = 0.1,
+                       CacheTextureStats* stats = nullptr);
+
+}  // namespace skinspace

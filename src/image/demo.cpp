@@ -1,0 +1,152 @@
+#include "image/demo.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <stdexcept>
+
+#include <OpenImageIO/imageio.h>
+
+#include "core/atomic_file.h"
+#include "image/demo_face.h"
+#include "image/map_layers.h"
+#include "image/previews.h"
+#include "image/working_space.h"
+
+namespace skinspace {
+
+void render_albedo(const ForwardMap& forward, const std::array<const float*, kParamCount>& params,
+                   const float* occlusion, size_t n, float* rgb) {
+    const size_t kBlock = 1 << 16;
+    std::vector<SkinParams> p(std::min(n, kBlock));
+    std::vector<ForwardColor> c(p.size());
+    for (size_t s = 0; s < n; s += kBlock) {
+        const size_t m = std::min(kBlock, n - s);
+        for (size_t i = 0; i < m; ++i)
+            p[i] = SkinParams{params[0][s + i], params[1][s + i], params[2][s + i], params[3][s + i], params[4][s + i]};
+        forward.colors(p.data(), m, c.data());
+        for (size_t i = 0; i < m; ++i)
+            for (int k = 0; k < 3; ++k) rgb[3 * (s + i) + size_t(k)] = occlusion[s + i] * float(c[i].rgb_linear[k]);
+    }
+}
+
+namespace {
+
+double quantile(std::vector<double> v, double q) {
+    if (v.empty()) return 0;
+    const size_t k = std::min(v.size() - 1, size_t(q * double(v.size() - 1) + 0.5));
+    std::nth_element(v.begin(), v.begin() + long(k), v.end());
+    return v[k];
+}
+
+void write_srgb_png(const std::string& path, const std::vector<float>& rgb_linear, int width, int height) {
+    std::vector<float> px = rgb_linear;
+    WorkingSpaceConverter("", "sRGB - Texture").from_working(px.data(), px.size() / 3);
+    std::vector<uint8_t> bytes(px.size());
+    for (size_t i = 0; i < px.size(); ++i) bytes[i] = uint8_t(std::lround(std::clamp(px[i], 0.0f, 1.0f) * 255.0f));
+    write_atomically(path, [&](const std::string& tmp) {
+        const std::string tmp_png = tmp + ".png";
+        auto out = OIIO::ImageOutput::create("png");
+        OIIO::ImageSpec spec(width, height, 3, OIIO::TypeDesc::UINT8);
+        if (!out || !out->open(tmp_png, spec) || !out->write_image(OIIO::TypeDesc::UINT8, bytes.data()) || !out->close())
+            throw std::runtime_error("cannot write '" + path + "': " + (out ? out->geterror() : OIIO::geterror()));
+        std::filesystem::rename(tmp_png, tmp);
+    });
+}
+
+}  // namespace
+
+DemoReport run_demo(const InverseMap& inverse, const RgbCache* cache, const DemoOptions& options) {
+    std::error_code ec;
+    std::filesystem::create_directories(options.out_dir, ec);
+    if (ec) throw std::runtime_error("cannot create the demo directory '" + options.out_dir + "': " + ec.message());
+    const ForwardMap& forward = inverse.forward();
+    const FaceMaps face = synthesize_face(options.width, options.height, options.seed);
+    const size_t n = size_t(face.width) * size_t(face.height);
+    std::array<const float*, kParamCount> p{};
+    for (int d = 0; d < kParamCount; ++d) p[size_t(d)] = face.params[size_t(d)].data();
+    std::vector<float> rgb(3 * n);
+    render_albedo(forward, p, face.occlusion.data(), n, rgb.data());
+
+    DemoReport rep;
+    rep.albedo_path = options.out_dir + "/albedo.exr";
+    rep.truth_path = options.out_dir + "/truth_maps.exr";
+    rep.maps_path = options.out_dir + "/maps.exr";
+    const ExrWindow window{0, 0, face.width - 1, face.height - 1};
+    std::vector<float> planes(3 * n);
+    for (size_t i = 0; i < n; ++i)
+        for (int c = 0; c < 3; ++c) planes[size_t(c) * n + i] = rgb[3 * i + size_t(c)];
+    {
+        ExrWriteOptions o;
+        o.attributes["skinspace:demo"] = "synthetic face, seed " + std::to_string(options.seed);
+        LayeredExrWriter w(rep.albedo_path, window, {{"R", true}, {"G", true}, {"B", true}}, o);
+        w.write_rows(face.height, {planes.data(), planes.data() + n, planes.data() + 2 * n});
+        w.commit();
+    }
+    {
+        std::vector<ExrChannelSpec> ch;
+        std::vector<const float*> data;
+        for (int c = 0; c < 3; ++c) {
+            ch.push_back({kAlbedoLayers[size_t(c)]});
+            data.push_back(planes.data() + size_t(c) * n);
+        }
+        for (int d = 0; d < kParamCount; ++d) {
+            ch.push_back({kParamLayers[size_t(d)]});
+            data.push_back(p[size_t(d)]);
+        }
+        ch.push_back({kOcclusionLayer});
+        data.push_back(face.occlusion.data());
+        ExrWriteOptions o;
+        o.attributes["skinspace:demo"] = "truth maps, seed " + std::to_string(options.seed);
+        LayeredExrWriter w(rep.truth_path, window, ch, o);
+        w.write_rows(face.height, data);
+        w.commit();
+    }
+    write_srgb_png(options.out_dir + "/albedo.png", rgb, face.width, face.height);
+
+    TextureInvertOptions t;
+    t.method = options.method;
+    t.table_path = options.table_path;
+    t.progress = options.progress;
+    rep.invert = invert_texture(inverse, cache, rep.albedo_path, rep.maps_path, t);
+    rep.closure_median_de00 = rep.invert.residual_median_de00;
+    rep.closure_p99_de00 = rep.invert.residual_p99_de00;
+
+    LayeredExrReader maps(rep.maps_path);
+    std::vector<float> got(n);
+    const char* names[kParamCount + 1] = {"melanin", "eumelanin_ratio", "blood", "oxygenation", "thickness_um", "occlusion"};
+    for (int d = 0; d <= kParamCount; ++d) {
+        maps.read_rows(0, face.height, {d < kParamCount ? kParamLayers[size_t(d)] : kOcclusionLayer}, {got.data()});
+        const float* truth = d < kParamCount ? p[size_t(d)] : face.occlusion.data();
+        std::vector<double> abs_err(n), rel_err(n);
+        for (size_t i = 0; i < n; ++i) {
+            abs_err[i] = std::fabs(double(got[i]) - double(truth[i]));
+            rel_err[i] = abs_err[i] / std::max(1e-9, std::fabs(double(truth[i])));
+        }
+        rep.errors.push_back({names[d], quantile(abs_err, 0.5), quantile(abs_err, 0.9), quantile(rel_err, 0.5)});
+    }
+    if (options.previews) write_map_previews(rep.maps_path, options.out_dir + "/previews");
+    return rep;
+}
+
+std::string format_demo_report(const DemoReport& r) {
+    char buf[256];
+    std::string s;
+    std::snprintf(buf, sizeof buf, "demo: %d x %d synthetic face; inverted %llu pixels, %llu in gamut\n", r.invert.width,
+                  r.invert.height, (unsigned long long)r.invert.inverted, (unsigned long long)r.invert.in_gamut);
+    s += buf;
+    std::snprintf(buf, sizeof buf, "closure dE00 (forward(inverse(rgb)) vs rgb): median %.4f  p99 %.4f\n",
+                  r.closure_median_de00, r.closure_p99_de00);
+    s += buf;
+    s += "map               median |err|     p90 |err|   median rel err\n";
+    for (const MapError& e : r.errors) {
+        std::snprintf(buf, sizeof buf, "%-16s %12.5g  %12.5g  %12.2f%%\n", e.name.c_str(), e.median_abs, e.p90_abs,
+                      100 * e.median_rel);
+        s += buf;
+    }
+    s += "files: " + r.albedo_path + " (input), " + r.truth_path + " (truth), " + r.maps_path + " (recovered)\n";
+    return s;
+}
+
+}  // namespace skinspace

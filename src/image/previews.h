@@ -1,0 +1,14 @@
+#pragma once
+// Preview PNGs of a maps EXR: one 8-bit sRGB PNG per map layer (params.*, fit.*,
+// uncertainty.*), the values mapped through a perceptually ordered colour ramp between the
+// layer's 1st and 99th percentile, with a colour bar on the right labelled with its low, middle
+// and high values. For looking at, not for measuring: the EXR holds the numbers.
+// Files: DIR/<layer>.png (e.g. params.melanin.png), written atomically; DIR is created.
+// Throws std::runtime_error naming the file on any read / write error.
+#include <string>
+
+namespace skinspace {
+
+void write_map_previews(const std::string& maps_exr, const std::string& dir);
+
+}  // namespace skinspace

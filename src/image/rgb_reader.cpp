@@ -1,0 +1,188 @@
+#include "image/rgb_reader.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cerrno>
+#include <cstring>
+#include <fstream>
+#include <set>
+#include <stdexcept>
+
+#include <OpenImageIO/imageio.h>
+
+#include "image/exr_layers.h"
+
+namespace skinspace {
+
+namespace {
+
+constexpr const char* kLinear = "Linear Rec.709 (sRGB)";
+constexpr const char* kTexture = "sRGB - Texture";
+
+void require_readable(const std::string& path) {
+    std::ifstream f(path, std::ios::binary);
+    if (!f) throw std::runtime_error("cannot read image '" + path + "': " + std::strerror(errno));
+}
+
+class ExrRgbReader final : public RgbImageReader {
+public:
+    ExrRgbReader(const std::string& path, const std::string& layer) : m_file(path) {
+        m_path = path;
+        m_format = "exr";
+        m_default_space = kLinear;
+        m_width = m_file.width();
+        m_height = m_file.height();
+        const auto& names = m_file.channel_names();
+        auto has_rgb = [&](const std::string& prefix) {
+            return m_file.has_channel(prefix + "R") && m_file.has_channel(prefix + "G") && m_file.has_channel(prefix + "B");
+        };
+        std::set<std::string> layers;  // layers with R, G, B
+        for (const auto& n : names) {
+            const auto dot = n.rfind('.');
+            const std::string prefix = dot == std::string::npos ? "" : n.substr(0, dot + 1);
+            if (has_rgb(prefix)) layers.insert(prefix.empty() ? "" : prefix.substr(0, prefix.size() - 1));
+        }
+        auto list = [&]() {
+            std::string s;
+            for (const auto& l : layers) s += (s.empty() ? "" : ", ") + (l.empty() ? std::string("(default R,G,B)") : l);
+            return s.empty() ? std::string("none") : s;
+        };
+        std::string prefix;
+        if (!layer.empty()) {
+            if (!layers.count(layer))
+                throw std::runtime_error("'" + path + "' has no layer '" + layer + "' with R, G, B channels (layers with R, G, B: " +
+                                         list() + ")");
+            prefix = layer + ".";
+        } else if (layers.count("")) {
+            prefix = "";
+        } else if (layers.size() == 1) {
+            prefix = *layers.begin() + ".";
+        } else {
+            std::string chans;
+            for (const auto& n : names) chans += (chans.empty() ? "" : ", ") + n;
+            throw std::runtime_error("'" + path + "' has " + (layers.empty() ? "no R, G, B channels (channels: " + chans + ")" :
+                                                               "several RGB layers (" + list() + "); choose one with --layer") +
+                                     "; skin inversion needs a colour image");
+        }
+        m_channels = {prefix + "R", prefix + "G", prefix + "B"};
+        m_half_exact = m_file.channel_is_half(m_channels[0]) && m_file.channel_is_half(m_channels[1]) &&
+                       m_file.channel_is_half(m_channels[2]);
+    }
+
+    void read_rows(int row0, int rows, float* rgb) override {
+        const size_t n = size_t(rows) * size_t(m_width);
+        m_planes.resize(3 * n);
+        m_file.read_rows(row0, rows, m_channels, {m_planes.data(), m_planes.data() + n, m_planes.data() + 2 * n});
+        for (size_t i = 0; i < n; ++i) {
+            rgb[3 * i] = m_planes[i];
+            rgb[3 * i + 1] = m_planes[n + i];
+            rgb[3 * i + 2] = m_planes[2 * n + i];
+        }
+    }
+
+private:
+    LayeredExrReader m_file;
+    std::vector<std::string> m_channels;
+    std::vector<float> m_planes;
+};
+
+class OiioRgbReader final : public RgbImageReader {
+public:
+    OiioRgbReader(const std::string& path, int min_channels) {
+        m_path = path;
+        OIIO::ImageSpec config;
+        config.attribute("oiio:UnassociatedAlpha", 1);  // never premultiply alpha into colour
+        m_in = OIIO::ImageInput::open(path, &config);
+        if (!m_in) {
+            std::string why = OIIO::geterror();
+            throw std::runtime_error("cannot read image '" + path + "': " + (why.empty() ? "unsupported or damaged file" : why));
+        }
+        const OIIO::ImageSpec& spec = m_in->spec();
+        m_width = spec.width;
+        m_height = spec.height;
+        m_channels = spec.nchannels;
+        m_format = m_in->format_name();
+        const bool is_float = spec.format.basetype == OIIO::TypeDesc::FLOAT || spec.format.basetype == OIIO::TypeDesc::HALF ||
+                              spec.format.basetype == OIIO::TypeDesc::DOUBLE;
+        m_default_space = is_float ? kLinear : kTexture;
+        if (m_width <= 0 || m_height <= 0)
+            throw std::runtime_error("image '" + path + "' is empty (" + std::to_string(m_width) + " x " +
+                                     std::to_string(m_height) + " pixels)");
+        if (m_channels < min_channels)
+            throw std::runtime_error("image '" + path + "' has " + std::to_string(m_channels) + " channel" +
+                                     (m_channels == 1 ? "" : "s") + "; " + std::to_string(min_channels) +
+                                     " are needed (R, G, B) for skin inversion");
+    }
+    ~OiioRgbReader() override {
+        if (m_in) m_in->close();
+    }
+    int channels() const { return m_channels; }
+
+    // Reads rows into `out` with `channels` floats per pixel (channels 0 .. channels - 1).
+    void read_channels(int row0, int rows, int channels, float* out) {
+        const OIIO::ImageSpec& spec = m_in->spec();
+        if (!m_in->read_scanlines(0, 0, spec.y + row0, spec.y + row0 + rows, 0, 0, channels, OIIO::TypeDesc::FLOAT, out)) {
+            std::string why = m_in->geterror();
+            throw std::runtime_error("cannot read image '" + m_path + "' rows " + std::to_string(row0) + ".." +
+                                     std::to_string(row0 + rows - 1) + ": " + (why.empty() ? "read failed" : why) +
+                                     " (truncated or damaged file?)");
+        }
+    }
+    void read_rows(int row0, int rows, float* rgb) override { read_channels(row0, rows, 3, rgb); }
+
+private:
+    std::unique_ptr<OIIO::ImageInput> m_in;
+    int m_channels = 0;
+};
+
+}  // namespace
+
+std::unique_ptr<RgbImageReader> open_rgb_image(const std::string& path, const std::string& layer) {
+    require_readable(path);
+    if (is_exr_file(path)) return std::make_unique<ExrRgbReader>(path, layer);
+    return std::make_unique<OiioRgbReader>(path, 3);
+}
+
+void check_rgb_image(const std::string& path, const std::string& layer) { open_rgb_image(path, layer); }
+
+std::vector<float> read_mask_image(const std::string& path, int width, int height) {
+    require_readable(path);
+    std::vector<float> mask;
+    int w = 0, h = 0;
+    if (is_exr_file(path)) {
+        LayeredExrReader exr(path);
+        w = exr.width();
+        h = exr.height();
+        if (w != width || h != height)
+            throw std::runtime_error("mask '" + path + "' is " + std::to_string(w) + " x " + std::to_string(h) +
+                                     " pixels but the image is " + std::to_string(width) + " x " + std::to_string(height) +
+                                     "; give a mask of the same size");
+        std::string name;
+        for (const char* c : {"Y", "A", "R", "mask"})
+            if (exr.has_channel(c)) {
+                name = c;
+                break;
+            }
+        if (name.empty()) name = exr.channel_names().front();
+        mask.resize(size_t(w) * size_t(h));
+        exr.read_rows(0, h, {name}, {mask.data()});
+    } else {
+        OiioRgbReader in(path, 1);
+        w = in.width();
+        h = in.height();
+        if (w != width || h != height)
+            throw std::runtime_error("mask '" + path + "' is " + std::to_string(w) + " x " + std::to_string(h) +
+                                     " pixels but the image is " + std::to_string(width) + " x " + std::to_string(height) +
+                                     "; give a mask of the same size");
+        const int c = in.channels() >= 3 ? 3 : 1;
+        std::vector<float> px(size_t(w) * size_t(h) * size_t(c));
+        in.read_channels(0, h, c, px.data());
+        mask.resize(size_t(w) * size_t(h));
+        for (size_t i = 0; i < mask.size(); ++i)
+            mask[i] = c == 3 ? (px[3 * i] + px[3 * i + 1] + px[3 * i + 2]) / 3.0f : px[i];
+    }
+    for (float& m : mask) m = std::isfinite(m) ? std::clamp(m, 0.0f, 1.0f) : 0.0f;
+    return mask;
+}
+
+}  // namespace skinspace

@@ -1,0 +1,197 @@
+#include "image/texture_invert.h"
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <stdexcept>
+
+#include "color/ocio_convert.h"
+#include "core/clock.h"
+#include "core/paths.h"
+#include "core/progress.h"
+#include "image/cache_texture.h"
+#include "image/map_layers.h"
+#include "image/rgb_reader.h"
+#include "image/working_space.h"
+
+namespace skinspace {
+
+void invert_colors(const InverseMap& inverse, const RgbCache* cache, const std::string& method, CacheRefine refine,
+                   const float* rgb, size_t n, InverseResult* out, CacheTextureStats* stats) {
+    if (method == "flann") {
+        inverse.invert_batch(rgb, n, out);
+    } else if (method == "cache") {
+        if (!cache) throw std::invalid_argument("invert_colors: method cache needs a cache");
+        invert_with_cache(inverse, *cache, refine, rgb, n, out, 0.1, stats);
+    } else {
+        throw std::invalid_argument("inverse method '" + method + "' is not one of: flann, cache");
+    }
+}
+
+namespace {
+
+// Residual histogram (0.001 dE00 bins to 20 dE00) for the summary's median / p99 without
+// keeping a value per pixel.
+struct ResidualHistogram {
+    static constexpr double kBin = 0.001;
+    static constexpr int kBins = 20000;
+    std::vector<uint64_t> count = std::vector<uint64_t>(kBins + 1, 0);
+    uint64_t total = 0;
+    void add(double r) {
+        const int b = int(std::min<double>(kBins, std::max(0.0, r / kBin)));
+        ++count[size_t(b)];
+        ++total;
+    }
+    double quantile(double q) const {
+        if (total == 0) return 0;
+        const uint64_t target = uint64_t(std::ceil(q * double(total)));
+        uint64_t acc = 0;
+        for (int b = 0; b <= kBins; ++b) {
+            acc += count[size_t(b)];
+            if (acc >= std::max<uint64_t>(1, target)) return (b + 0.5) * kBin;
+        }
+        return kBins * kBin;
+    }
+};
+
+std::string hex64(uint64_t v) {
+    char buf[24];
+    std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
+    return buf;
+}
+
+}  // namespace
+
+TextureInvertSummary invert_texture(const InverseMap& inverse, const RgbCache* cache, const std::string& input,
+                                    const std::string& output, const TextureInvertOptions& options) {
+    if (options.method != "flann" && options.method != "cache")
+        throw std::invalid_argument("--method '" + options.method + "' is not one of: flann, cache");
+    if (options.method == "cache" && !cache) throw std::invalid_argument("invert_texture: method cache needs a cache");
+    if (options.strip_rows < 1) throw std::invalid_argument("invert_texture: strip_rows must be >= 1");
+    using clock = std::chrono::steady_clock;
+    TextureInvertSummary s;
+    auto reader = open_rgb_image(input, options.layer);
+    const int width = reader->width(), height = reader->height();
+    s.width = width;
+    s.height = height;
+    s.pixels = uint64_t(width) * uint64_t(height);
+
+    WorkingSpaceConverter convert(options.ocio_config,
+                                  options.color_space.empty() ? reader->default_color_space() : options.color_space);
+    s.source_color_space = convert.source_name();
+
+    std::vector<float> mask;
+    if (!options.mask_path.empty()) mask = read_mask_image(options.mask_path, width, height);
+
+    ExrWriteOptions exr = options.exr;
+    exr.color_space = kWorkingColorSpaceName;
+    exr.attributes[kAttrSource] = input;
+    exr.attributes[kAttrSourceSpace] = s.source_color_space;
+    exr.attributes[kAttrTable] = options.table_path;
+    exr.attributes[kAttrTableId] = hex64(table_identity(inverse.forward().table()));
+    exr.attributes[kAttrMethod] = options.method;
+    exr.attributes[kAttrVersion] = version_string();
+    exr.attributes[kAttrCreated] = utc_now_iso8601();
+    std::vector<ExrChannelSpec> channels;
+    for (const char* n : kAlbedoLayers) channels.push_back({n, reader->half_exact() && convert.identity()});
+    for (const char* n : kParamLayers) channels.push_back({n, options.half_params});
+    channels.push_back({kOcclusionLayer, options.half_params});
+    channels.push_back({kResidualLayer, true});
+    channels.push_back({kInGamutLayer, true});
+    channels.push_back({kMaskLayer, true});
+    for (const char* n : kUncertaintyLayers) channels.push_back({n, true});
+    ExrWindow window{0, 0, width - 1, height - 1};
+    LayeredExrWriter writer(output, window, channels, exr);  // fails early on an unwritable path
+
+    const int strip = std::min(options.strip_rows, height);
+    const size_t strip_px = size_t(strip) * size_t(width);
+    std::vector<float> rgb(3 * strip_px), todo_rgb(3 * strip_px);
+    std::vector<uint32_t> todo_idx(strip_px);
+    std::vector<InverseResult> results(strip_px);
+    std::vector<std::vector<float>> planes(channels.size(), std::vector<float>(strip_px));
+    std::vector<const float*> plane_ptr(channels.size());
+    for (size_t c = 0; c < channels.size(); ++c) plane_ptr[c] = planes[c].data();
+    ResidualHistogram hist;
+    Progress progress("invert " + input, height, "rows", options.progress, 5.0);
+
+    for (int row0 = 0; row0 < height; row0 += strip) {
+        const int rows = std::min(strip, height - row0);
+        const size_t n = size_t(rows) * size_t(width);
+        auto t0 = clock::now();
+        reader->read_rows(row0, rows, rgb.data());
+        auto t1 = clock::now();
+        convert.to_working(rgb.data(), n);
+        auto t2 = clock::now();
+        // Pixels to invert: all of them without a mask (no copy), else the masked-in ones.
+        size_t m = n;
+        const float* todo = rgb.data();
+        if (!mask.empty()) {
+            m = 0;
+            for (size_t i = 0; i < n; ++i) {
+                if (!(mask[size_t(row0) * size_t(width) + i] > 0.5f)) continue;
+                todo_idx[m] = uint32_t(i);
+                std::copy(&rgb[3 * i], &rgb[3 * i] + 3, &todo_rgb[3 * m]);
+                ++m;
+            }
+            todo = todo_rgb.data();
+        }
+        invert_colors(inverse, cache, options.method, options.refine, todo, m, results.data(), &s.cache);
+        auto t3 = clock::now();
+        // Planes: albedo 0-2, params 3-7, occlusion 8, residual 9, in_gamut 10, mask 11,
+        // uncertainties 12-17 (the channel order above).
+        uint64_t in_gamut = 0, non_finite = 0, non_positive = 0;
+#pragma omp parallel for schedule(static) reduction(+ : in_gamut, non_finite, non_positive)
+        for (long ii = 0; ii < long(n); ++ii) {
+            const size_t i = size_t(ii);
+            for (size_t c = 0; c < 3; ++c) planes[c][i] = rgb[3 * i + c];
+            if (!mask.empty())
+                for (size_t c = 3; c < channels.size(); ++c) planes[c][i] = 0.0f;
+        }
+#pragma omp parallel for schedule(static) reduction(+ : in_gamut, non_finite, non_positive)
+        for (long jj = 0; jj < long(m); ++jj) {
+            const size_t j = size_t(jj), i = mask.empty() ? j : todo_idx[j];
+            const InverseResult& r = results[j];
+            const float* px = &rgb[3 * i];
+            const auto p = params_to_array(r.params);
+            for (int d = 0; d < kParamCount; ++d) planes[3 + size_t(d)][i] = float(p[size_t(d)]);
+            planes[8][i] = float(r.occlusion);
+            planes[9][i] = float(r.residual_de00);
+            planes[10][i] = r.in_gamut ? 1.0f : 0.0f;
+            planes[11][i] = 1.0f;
+            for (int d = 0; d < kParamCount; ++d) planes[12 + size_t(d)][i] = float(r.uncertainty[size_t(d)]);
+            planes[17][i] = float(r.occlusion_uncertainty);
+            const bool finite = std::isfinite(px[0]) && std::isfinite(px[1]) && std::isfinite(px[2]);
+            non_finite += finite ? 0 : 1;
+            non_positive += finite && !(px[0] > 0 && px[1] > 0 && px[2] > 0) ? 1 : 0;
+            in_gamut += r.in_gamut ? 1 : 0;
+        }
+        for (size_t j = 0; j < m; ++j) {
+            const size_t i = mask.empty() ? j : todo_idx[j];
+            const float* px = &rgb[3 * i];
+            if (std::isfinite(px[0]) && std::isfinite(px[1]) && std::isfinite(px[2])) hist.add(results[j].residual_de00);
+        }
+        s.in_gamut += in_gamut;
+        s.non_finite += non_finite;
+        s.non_positive += non_positive;
+        s.inverted += m;
+        writer.write_rows(rows, plane_ptr);
+        auto t4 = clock::now();
+        s.seconds_read += std::chrono::duration<double>(t1 - t0).count();
+        s.seconds_convert += std::chrono::duration<double>(t2 - t1).count();
+        s.seconds_invert += std::chrono::duration<double>(t3 - t2).count();
+        s.seconds_write += std::chrono::duration<double>(t4 - t3).count();
+        progress.advance(rows);
+    }
+    auto t0 = clock::now();
+    writer.commit();
+    s.seconds_write += seconds_since(t0);
+    progress.finish();
+    s.residual_median_de00 = hist.quantile(0.5);
+    s.residual_p99_de00 = hist.quantile(0.99);
+    return s;
+}
+
+}  // namespace skinspace

@@ -1,0 +1,77 @@
+#pragma once
+// invert_texture: a colour image (albedo) -> a maps EXR of skin parameters, occlusion, fit
+// quality and uncertainty (layers in map_layers.h). What `skinspace invert IMAGE` runs.
+//
+// Streaming: the image is read, converted (OCIO: source space -> working linear sRGB),
+// inverted and written `strip_rows` rows at a time, so memory is bounded by the strip
+// (~0.3 KB a pixel of strip) plus the table and cache, whatever the image size.
+//
+// Pixels: the mask (optional, same size; weight > 0.5 = inverted) leaves the others with
+// params 0, fit.mask 0, in_gamut 0 and their albedo passed through. Bad pixels (NaN, Inf,
+// negative, zero, out of the skin gamut) never stop a run: they get finite params (the
+// prior's centre for non-finite input), in_gamut 0, and are counted in the summary.
+//
+// Methods: "flann" = InverseMap::invert_batch (kNN + fit; each distinct colour of a strip once);
+// "cache" = the RGB-cube cache's fast path (cache_texture.h): trilinear lookup, the residual
+// through the float forward map, and the fit only where the cache cell is untrusted or missed
+// (`refine`), each distinct such colour once.
+//
+// Output is atomic (LayeredExrWriter); a failure or Ctrl-C leaves no file at `output`.
+// Thread-safety: runs OpenMP inside; call from one thread.
+#include <cstdint>
+#include <string>
+
+#include "image/cache_texture.h"
+#include "image/exr_layers.h"
+#include "inverse/inverse_map.h"
+#include "inverse/rgb_cache.h"
+
+namespace skinspace {
+
+// PIZ: lossless, the fastest of OpenEXR's compressors that still halves HALF data (4K maps,
+// texture_tool: 141 MB at 17.7 CPU s vs ZIP 146 MB at 20.3 s, RLE 243 MB at 14.7 s).
+inline ExrWriteOptions default_map_exr_options() {
+    ExrWriteOptions o;
+    o.compression = "piz";
+    return o;
+}
+
+struct TextureInvertOptions {
+    std::string method = "cache";          // flann | cache
+    CacheRefine refine = CacheRefine::untrusted;
+    std::string color_space;               // source space (OCIO name); "" = the reader's default
+    std::string ocio_config;               // "" = $OCIO if set, else the shipped config
+    std::string layer;                     // EXR layer of the input ("" = auto)
+    std::string mask_path;                 // optional weight image of the same size
+    std::string table_path;                // recorded in the output's attributes
+    int strip_rows = 64;
+    bool progress = true;
+    // Storage of params.* and params.occlusion: HALF (default) or FLOAT. HALF keeps 11
+    // significant bits (relative step <= 4.9e-4: melanin 0.05 +- 2.4e-5, thickness 130 um
+    // +- 0.06 um), 10-100x below the inversion's own uncertainty (uncertainty.*), at half the
+    // bytes to compress and write (4K: 36 instead of 48 bytes a pixel). The other layers:
+    // albedo FLOAT (HALF when the input is HALF and needs no conversion, so nothing is lost),
+    // fit.* and uncertainty.* HALF (indicators, not data).
+    bool half_params = true;
+    ExrWriteOptions exr = default_map_exr_options();  // compression etc.; attributes are added
+};
+
+struct TextureInvertSummary {
+    int width = 0, height = 0;
+    std::string source_color_space;
+    uint64_t pixels = 0, inverted = 0, in_gamut = 0;
+    uint64_t non_finite = 0, non_positive = 0;  // bad input pixels (flagged, in_gamut 0)
+    CacheTextureStats cache;                    // method cache: lookups taken, refined, missed
+    double residual_median_de00 = 0, residual_p99_de00 = 0;  // over inverted, finite pixels
+    double seconds_read = 0, seconds_convert = 0, seconds_invert = 0, seconds_write = 0;
+};
+
+TextureInvertSummary invert_texture(const InverseMap& inverse, const RgbCache* cache, const std::string& input,
+                                    const std::string& output, const TextureInvertOptions& options);
+
+// Inverts n working-space colours (n x 3, row-major) by `method` ("flann" or "cache"; cache
+// must be non-null for "cache").
+void invert_colors(const InverseMap& inverse, const RgbCache* cache, const std::string& method, CacheRefine refine,
+                   const float* rgb, size_t n, InverseResult* out, CacheTextureStats* stats = nullptr);
+
+}  // namespace skinspace

@@ -1,0 +1,58 @@
+// skinspace edit: parameter edits on a maps EXR (tan, blush, pallor, de-occlusion, or any map).
+#include <omp.h>
+
+#include "commands.h"
+#include "image/edit_maps.h"
+#include "image/exr_layers.h"
+#include "inverse/maps_csv.h"
+
+namespace skinspace::cli {
+
+void add_edit_command(CLI::App& app) {
+    auto* cmd = app.add_subcommand(
+        "edit",
+        "Edit the maps of a maps EXR: each map takes x<factor> (multiply), +<d> / -<d> (add) or =<value> (set), "
+        "clamped to the table's ranges; presets tan, blush, pallor, deocclude; optional --mask with --feather. "
+        "Render the result with `skinspace reconstruct`.");
+    struct Opts {
+        std::string maps, output, table, mask, preset, compression = "zip";
+        std::string melanin, eumelanin_ratio, blood, oxygenation, thickness_um, occlusion;
+        double feather = 0;
+    };
+    auto o = std::make_shared<Opts>();
+    cmd->add_option("maps", o->maps, "maps EXR")->required();
+    cmd->add_option("-o,--output", o->output, "edited maps EXR (written atomically)")->required();
+    cmd->add_option("--table", o->table, "table file (default lut/default.h5; its ranges bound the edits)");
+    cmd->add_option("--preset", o->preset, "tan | blush | pallor | deocclude (applied before the edits below)");
+    cmd->add_option("--melanin", o->melanin, "e.g. x1.3, +0.02, =0.1");
+    cmd->add_option("--eumelanin-ratio", o->eumelanin_ratio, "e.g. +0.02");
+    cmd->add_option("--blood", o->blood, "e.g. +0.02, x0.5");
+    cmd->add_option("--oxygenation", o->oxygenation, "e.g. =0.6");
+    cmd->add_option("--thickness-um", o->thickness_um, "e.g. x0.8");
+    cmd->add_option("--occlusion", o->occlusion, "e.g. =1 (remove baked shading)");
+    cmd->add_option("--mask", o->mask, "weight image of the same size (0..1): where to edit");
+    cmd->add_option("--feather", o->feather, "soften the mask's edges over about PX pixels");
+    cmd->add_option("--compression", o->compression, "EXR compression, lossless: zip (default), zips, piz, rle, none");
+    cmd->callback([o]() {
+        EditOptions opt;
+        if (!o->preset.empty()) opt.edits = preset_edits(o->preset);
+        const std::pair<const char*, const std::string*> maps[] = {
+            {"melanin", &o->melanin},         {"eumelanin_ratio", &o->eumelanin_ratio},
+            {"blood", &o->blood},             {"oxygenation", &o->oxygenation},
+            {"thickness_um", &o->thickness_um}, {"occlusion", &o->occlusion}};
+        for (const auto& [name, text] : maps)
+            if (!text->empty()) opt.edits.push_back(parse_param_edit(name, *text));
+        if (opt.edits.empty())
+            throw std::invalid_argument("no edit given: use --preset or e.g. --melanin x1.3 (see `skinspace edit --help`)");
+        opt.mask_path = o->mask;
+        opt.feather_px = o->feather;
+        opt.exr.compression = o->compression;
+        if (!o->preset.empty()) opt.description = "preset " + o->preset;
+        set_exr_threads(omp_get_max_threads());
+        LayeredExrReader probe(o->maps);
+        ForwardMap forward(load_map_table(o->table));
+        edit_maps(forward, o->maps, o->output, opt);
+    });
+}
+
+}  // namespace skinspace::cli

@@ -1,0 +1,55 @@
+// skinspace reconstruct: maps EXR -> albedo EXR (+ spectral / NIR bands, other illuminants).
+#include <sstream>
+
+#include <omp.h>
+
+#include "commands.h"
+#include "image/exr_layers.h"
+#include "image/reconstruct.h"
+#include "inverse/maps_csv.h"
+
+namespace skinspace::cli {
+
+void add_reconstruct_command(CLI::App& app) {
+    auto* cmd = app.add_subcommand(
+        "reconstruct",
+        "Maps EXR (from `skinspace invert` or `edit`) -> albedo EXR through the forward map: R, G, B, plus "
+        "band.<nm>nm.Y reflectance layers (--bands) and <illuminant>.R/G/B renders under other lights (--illuminant).");
+    struct Opts {
+        std::string maps, output, table, colorspace, ocio_config, bands, illuminants, occlusion = "keep",
+                                                                                      compression = "zip";
+        bool quiet = false;
+    };
+    auto o = std::make_shared<Opts>();
+    cmd->add_option("maps", o->maps, "maps EXR")->required();
+    cmd->add_option("-o,--output", o->output, "albedo EXR (written atomically)")->required();
+    cmd->add_option("--table", o->table, "table file (default lut/default.h5)");
+    cmd->add_option("--colorspace", o->colorspace, "OCIO space of R, G, B and the renders (default \"Linear Rec.709 (sRGB)\")");
+    cmd->add_option("--ocio-config", o->ocio_config, "OCIO config (default: $OCIO, else the shipped one)");
+    cmd->add_option("--bands", o->bands, "reflectance bands in nm: 850,940 or 700:1000:50 (within the table's wavelengths)");
+    cmd->add_option("--illuminant", o->illuminants,
+                    "comma-separated CIE illuminants for extra renders, e.g. A,FL11,LED-B3 (see `skinspace color --help`)");
+    cmd->add_option("--occlusion", o->occlusion, "keep (default: reproduces the input) or remove (de-lit albedo)");
+    cmd->add_option("--compression", o->compression, "EXR compression, lossless: zip (default), zips, piz, rle, none");
+    cmd->add_flag("-q,--quiet", o->quiet, "no progress on stderr");
+    cmd->callback([o]() {
+        ReconstructOptions opt;
+        if (o->occlusion != "keep" && o->occlusion != "remove")
+            throw std::invalid_argument("--occlusion '" + o->occlusion + "' is not one of: keep, remove");
+        opt.keep_occlusion = o->occlusion == "keep";
+        opt.color_space = o->colorspace;
+        opt.ocio_config = o->ocio_config;
+        if (!o->bands.empty()) opt.bands_nm = parse_band_list(o->bands);
+        std::stringstream ss(o->illuminants);
+        for (std::string item; std::getline(ss, item, ',');)
+            if (!item.empty()) opt.illuminants.push_back(item);
+        opt.progress = !o->quiet;
+        opt.exr.compression = o->compression;
+        set_exr_threads(omp_get_max_threads());
+        LayeredExrReader probe(o->maps);  // a bad maps file fails before the table loads
+        ForwardMap forward(load_map_table(o->table));
+        reconstruct_albedo(forward, o->maps, o->output, opt);
+    });
+}
+
+}  // namespace skinspace::cli
