@@ -61,6 +61,10 @@ if(TARGET tomlplusplus::tomlplusplus)
 endif()
 skinspace_stage(physics DEPS skinspace_config)
 skinspace_stage(color DEPS skinspace_core PkgConfig::OCIO Eigen3::Eigen)
+# The float batch CIEDE2000 loops vectorise only with these: `#pragma omp simd` (the colour stage
+# does not link OpenMP; -fopenmp-simd needs no runtime) and a std::sqrt without its errno branch.
+set_source_files_properties(src/color/ciede2000_batch.cpp PROPERTIES
+  COMPILE_OPTIONS "-fopenmp-simd;-fno-math-errno")
 skinspace_stage(mc DEPS skinspace_core OpenMP::OpenMP_CXX)
 skinspace_stage(table DEPS skinspace_physics skinspace_color skinspace_mc
                 Eigen3::Eigen OpenMP::OpenMP_CXX ${HDF5_CXX_LIBRARIES})

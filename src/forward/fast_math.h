@@ -1,51 +1,18 @@
 #pragma once
-// Branch-free exp / cbrt for the forward batch paths (forward_batch.cpp). Written as plain
+// Branch-free double cbrt for the forward batch paths (forward_batch.cpp), written as plain
 // arithmetic and integer bit manipulation so GCC / Clang vectorise the loops that call them
-// (`#pragma omp simd`); glibc's exp / cbrt are scalar calls and cost more than the whole
-// 5-D interpolation. Pure functions, thread-safe. Internal to src/forward.
+// (`#pragma omp simd`); glibc's exp / cbrt are scalar calls and cost more than the whole 5-D
+// interpolation. The float exp_f and SKINSPACE_SIMD_CLONES these loops also use live in
+// color/fast_math_f.h, shared with the colour batch path. Pure functions, thread-safe.
+// Internal to src/forward.
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
 
-// SKINSPACE_SIMD_CLONES: compile a hot loop twice, for x86-64-v3 (AVX2: 8 floats a vector) and
-// for the baseline (SSE2), and pick one at load time by CPU (GCC / Clang ifunc, ELF only). The
-// build targets plain x86-64, so without it the loops run 4 floats wide. Results differ
-// between the clones only in rounding (the v3 clone may contract a * b + c into an FMA).
-#if defined(__x86_64__) && defined(__ELF__) && (defined(__GNUC__) || defined(__clang__))
-#define SKINSPACE_SIMD_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
-#else
-#define SKINSPACE_SIMD_CLONES
-#endif
+#include "color/fast_math_f.h"  // SKINSPACE_SIMD_CLONES, exp_f
 
 namespace skinspace::fast {
-
-// e^x in float for finite x. Relative error < 2e-7 for x in [-87, 88]; x is clamped into that
-// range first (results saturate at ~1.6e-38 and ~1.7e38), so no Inf / denormal is produced.
-// (The clamp is arithmetic on the comparison results: with a ?: GCC 12 keeps the loop scalar
-// under the default -ftrapping-math.) Range reduction x = k ln2 + r with ln2 split in two (Cody-Waite), then the Cephes
-// expf polynomial on |r| <= ln2 / 2 (S. L. Moshier, Cephes Math Library, expf.c).
-inline float exp_f(float x) {
-    x += float(x < -87.0f) * (-87.0f - x);
-    x -= float(x > 88.0f) * (x - 88.0f);
-    // floor(x log2 e + 1/2) through a truncating conversion of a positive number (the +128
-    // keeps it positive for every clamped x), which vectorises without SSE4.1 roundps.
-    const int32_t k_biased = int32_t(x * 1.44269504088896341f + 128.5f);
-    const float k = float(k_biased - 128);
-    float r = x - k * 0.693359375f;
-    r = r - k * -2.12194440e-4f;
-    float p = 1.9875691500e-4f;
-    p = p * r + 1.3981999507e-3f;
-    p = p * r + 8.3334519073e-3f;
-    p = p * r + 4.1665795894e-2f;
-    p = p * r + 1.6666665459e-1f;
-    p = p * r + 5.0000001201e-1f;
-    const float y = p * (r * r) + r + 1.0f;
-    const int32_t bits = (k_biased - 128 + 127) << 23;  // 2^k, k in [-126, 127]: a normal float
-    float scale;
-    std::memcpy(&scale, &bits, sizeof scale);
-    return y * scale;
-}
 
 // Cube root of a positive, finite, normal double, to ~2 ulp. Initial guess of x^(-1/3) from the
 // exponent bits (the "magic constant" trick, constant for double: 4/3 2^52 (1023 - 0.0450466)),
