@@ -1,11 +1,13 @@
 #include "image/cache_texture.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <unordered_map>
 #include <vector>
 
 #include "color/ciede2000.h"
+#include "color/ciede2000_batch.h"
 #include "color/cielab.h"
 #include "color/srgb.h"
 
@@ -42,6 +44,7 @@ void invert_with_cache(const InverseMap& inverse, const RgbCache& cache, CacheRe
         std::vector<SkinParams> params;
         std::vector<ForwardColor> colors;
         std::vector<uint8_t> taken;
+        std::vector<float> xyz, residual;
     };
     thread_local Scratch scratch;
     auto& samples = scratch.samples;
@@ -51,6 +54,8 @@ void invert_with_cache(const InverseMap& inverse, const RgbCache& cache, CacheRe
     auto& params = scratch.params;
     auto& colors = scratch.colors;
     auto& taken = scratch.taken;
+    auto& xyz = scratch.xyz;
+    auto& residual = scratch.residual;
     samples.resize(n);
     unc.resize(n * size_t(kFitDims));
     cache.lookup_batch(rgb, n, samples.data(), unc.data());
@@ -68,22 +73,50 @@ void invert_with_cache(const InverseMap& inverse, const RgbCache& cache, CacheRe
     }
     colors.resize(hits.size());
     if (refine != CacheRefine::always) forward.colors(params.data(), params.size(), colors.data());
-    const Eigen::Vector3d white = forward.white_xyz();
     taken.assign(n, 0);
     if (refine != CacheRefine::always) {
+        // Residuals in one vectorised float batch (color/ciede2000_batch.h; within 1e-4 dE00 of
+        // the double path): XYZ of the input and of o * the fitted colour, structure of arrays.
+        const size_t m = hits.size();
+        xyz.resize(6 * m);
+        float* x1 = xyz.data();
+        float* y1 = x1 + m;
+        float* z1 = y1 + m;
+        float* x2 = z1 + m;
+        float* y2 = x2 + m;
+        float* z2 = y2 + m;
+        const Eigen::Matrix3f to_xyz = linear_srgb_to_xyz_matrix().cast<float>();
+        const Eigen::Vector3d wd = forward.white_xyz();
+        const float white[3] = {float(wd[0]), float(wd[1]), float(wd[2])};
 #pragma omp parallel for schedule(static, 1024)
-        for (long jj = 0; jj < long(hits.size()); ++jj) {
+        for (long jj = 0; jj < long(m); ++jj) {
+            const size_t j = size_t(jj), i = hits[j];
+            const CacheSample& s = samples[i];
+            const Eigen::Vector3f t = to_xyz * Eigen::Vector3f(rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2]);
+            x1[j] = t[0];
+            y1[j] = t[1];
+            z1[j] = t[2];
+            x2[j] = s.occlusion * float(colors[j].xyz[0]);
+            y2[j] = s.occlusion * float(colors[j].xyz[1]);
+            z2[j] = s.occlusion * float(colors[j].xyz[2]);
+        }
+        residual.resize(m);
+        constexpr long kChunk = 4096;
+#pragma omp parallel for schedule(static)
+        for (long c = 0; c < (long(m) + kChunk - 1) / kChunk; ++c) {
+            const size_t j0 = size_t(c * kChunk), len = std::min(size_t(kChunk), m - j0);
+            ciede2000_xyz_batch(x1 + j0, y1 + j0, z1 + j0, x2 + j0, y2 + j0, z2 + j0, len, white, residual.data() + j0);
+        }
+#pragma omp parallel for schedule(static, 1024)
+        for (long jj = 0; jj < long(m); ++jj) {
             const size_t j = size_t(jj), i = hits[j];
             const CacheSample& s = samples[i];
             InverseResult& r = out[i];
             r.params = params[j];
             r.occlusion = s.occlusion;
-            const Eigen::Vector3d target(rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2]);
-            const Eigen::Vector3d lab_target = xyz_to_lab(linear_srgb_to_xyz(target), white);
-            const Eigen::Vector3d lab = xyz_to_lab(double(s.occlusion) * colors[j].xyz, white);
-            r.residual_de00 = ciede2000(lab, lab_target);
-            if (!std::isfinite(r.residual_de00)) r.residual_de00 = kInvalidResidual;
-            r.in_gamut = target.minCoeff() > 0 && r.residual_de00 < in_gamut_de00;
+            r.residual_de00 = std::isfinite(residual[j]) ? double(residual[j]) : kInvalidResidual;
+            const bool positive = rgb[3 * i] > 0 && rgb[3 * i + 1] > 0 && rgb[3 * i + 2] > 0;
+            r.in_gamut = positive && r.residual_de00 < in_gamut_de00;
             const float* u = &unc[i * size_t(kFitDims)];
             for (int d = 0; d < kParamCount; ++d) r.uncertainty[size_t(d)] = u[d];
             r.occlusion_uncertainty = u[kParamCount];

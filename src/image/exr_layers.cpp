@@ -20,12 +20,37 @@
 #include <ImfStringAttribute.h>
 #include <ImfThreading.h>
 #include <half.h>
+#include <immintrin.h>
 
 #include "core/atomic_file.h"
 
 namespace skinspace {
 
 void set_exr_threads(int threads) { Imf::setGlobalThreadCount(std::max(0, threads)); }
+
+namespace {
+
+// float -> half, round to nearest even (as Imath's half(float)): with F16C where the CPU has it
+// (8 at a time, ~10x the scalar constructor), else Imath. Same bits either way
+// (tests/image/exr_layers_test.cpp).
+__attribute__((target("avx,f16c"))) void to_half_f16c(const float* in, half* out, size_t n) {
+    size_t i = 0;
+    for (; i + 8 <= n; i += 8)
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(out + i),
+                         _mm256_cvtps_ph(_mm256_loadu_ps(in + i), _MM_FROUND_TO_NEAREST_INT));
+    for (; i < n; ++i) out[i] = half(in[i]);
+}
+
+}  // namespace
+
+void floats_to_half(const float* in, half* out, size_t n) {
+    static const bool f16c = __builtin_cpu_supports("f16c") && __builtin_cpu_supports("avx");
+    if (f16c) {
+        to_half_f16c(in, out, n);
+        return;
+    }
+    for (size_t i = 0; i < n; ++i) out[i] = half(in[i]);
+}
 
 namespace {
 
@@ -110,7 +135,7 @@ void LayeredExrWriter::write_rows(int rows, const std::vector<const float*>& pla
         const ptrdiff_t origin = ptrdiff_t(y0) * width + m_impl->window.min_x;
         if (m_channels[c].half) {
             half* dst = m_impl->half_buffer.data() + h;
-            for (size_t i = 0; i < plane; ++i) dst[i] = half(planes[c][i]);
+            floats_to_half(planes[c], dst, plane);
             fb.insert(m_channels[c].name, Imf::Slice(Imf::HALF, reinterpret_cast<char*>(dst - origin), sizeof(half),
                                                      sizeof(half) * size_t(width)));
             h += plane;

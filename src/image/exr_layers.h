@@ -25,6 +25,8 @@
 #include <string>
 #include <vector>
 
+#include <half.h>
+
 namespace skinspace {
 
 // Sets OpenEXR's global worker count (0 = none). Called by the CLI with the OpenMP thread count.
@@ -105,6 +107,10 @@ private:
     ExrWindow m_data, m_display;
     std::vector<std::string> m_names;
 };
+
+// float -> IEEE half bits (OpenEXR's HALF), round to nearest even; identical to Imath's
+// half(float), vectorised with F16C where the CPU has it. `out` holds n 16-bit values.
+void floats_to_half(const float* in, Imath::half* out, size_t n);
 
 // True when the file starts with the OpenEXR magic number.
 bool is_exr_file(const std::string& path);

@@ -101,11 +101,13 @@ TextureInvertSummary invert_texture(const InverseMap& inverse, const RgbCache* c
     channels.push_back({kOcclusionLayer, options.half_params});
     channels.push_back({kResidualLayer, true});
     channels.push_back({kInGamutLayer, true});
-    channels.push_back({kMaskLayer, true});
+    // fit.mask only with a mask (without one every pixel is inverted: a constant layer).
+    if (!mask.empty()) channels.push_back({kMaskLayer, true});
     for (const char* n : kUncertaintyLayers) channels.push_back({n, true});
     ExrWindow window{0, 0, width - 1, height - 1};
     LayeredExrWriter writer(output, window, channels, exr);  // fails early on an unwritable path
 
+    const size_t u0 = mask.empty() ? 11 : 12;  // first uncertainty plane
     const int strip = std::min(options.strip_rows, height);
     const size_t strip_px = size_t(strip) * size_t(width);
     std::vector<float> rgb(3 * strip_px), todo_rgb(3 * strip_px);
@@ -140,10 +142,10 @@ TextureInvertSummary invert_texture(const InverseMap& inverse, const RgbCache* c
         }
         invert_colors(inverse, cache, options.method, options.refine, todo, m, results.data(), &s.cache);
         auto t3 = clock::now();
-        // Planes: albedo 0-2, params 3-7, occlusion 8, residual 9, in_gamut 10, mask 11,
-        // uncertainties 12-17 (the channel order above).
+        // Planes: albedo 0-2, params 3-7, occlusion 8, residual 9, in_gamut 10, then with a
+        // mask fit.mask 11; the uncertainties follow (the channel order above).
         uint64_t in_gamut = 0, non_finite = 0, non_positive = 0;
-#pragma omp parallel for schedule(static) reduction(+ : in_gamut, non_finite, non_positive)
+#pragma omp parallel for schedule(static)
         for (long ii = 0; ii < long(n); ++ii) {
             const size_t i = size_t(ii);
             for (size_t c = 0; c < 3; ++c) planes[c][i] = rgb[3 * i + c];
@@ -160,9 +162,9 @@ TextureInvertSummary invert_texture(const InverseMap& inverse, const RgbCache* c
             planes[8][i] = float(r.occlusion);
             planes[9][i] = float(r.residual_de00);
             planes[10][i] = r.in_gamut ? 1.0f : 0.0f;
-            planes[11][i] = 1.0f;
-            for (int d = 0; d < kParamCount; ++d) planes[12 + size_t(d)][i] = float(r.uncertainty[size_t(d)]);
-            planes[17][i] = float(r.occlusion_uncertainty);
+            if (!mask.empty()) planes[11][i] = 1.0f;
+            for (int d = 0; d < kParamCount; ++d) planes[u0 + size_t(d)][i] = float(r.uncertainty[size_t(d)]);
+            planes[u0 + kParamCount][i] = float(r.occlusion_uncertainty);
             const bool finite = std::isfinite(px[0]) && std::isfinite(px[1]) && std::isfinite(px[2]);
             non_finite += finite ? 0 : 1;
             non_positive += finite && !(px[0] > 0 && px[1] > 0 && px[2] > 0) ? 1 : 0;

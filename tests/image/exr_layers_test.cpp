@@ -80,6 +80,20 @@ TEST(ExrLayers, HalfChannelsStoreTheNearestHalfAndReadBackExactly) {
     EXPECT_TRUE(same_bits(once, twice));
 }
 
+TEST(ExrLayers, VectorisedHalfConversionGivesImathsBits) {
+    std::vector<float> v = random_plane(1003, 9);
+    for (float x : {0.0f, -0.0f, 65504.0f, 65520.0f, 1e-8f, 6.1e-5f, 5.96e-8f, 3e-8f, 1e9f, -1e9f, NAN, INFINITY,
+                    -INFINITY, 1.0009765625f, 1.00048828125f, 1.00146484375f})
+        v.push_back(x);  // specials, overflow, denormals, exact ties (round to even)
+    std::vector<half> fast(v.size());
+    floats_to_half(v.data(), fast.data(), v.size());
+    for (size_t i = 0; i < v.size(); ++i) {
+        const half ref(v[i]);
+        if (ref.isNan()) EXPECT_TRUE(fast[i].isNan()) << v[i];
+        else EXPECT_EQ(fast[i].bits(), ref.bits()) << "value " << v[i];
+    }
+}
+
 TEST(ExrLayers, DataWindowAttributesAndChannelListSurvive) {
     testing::TempDir dir;
     const std::string path = dir.file("w.exr");

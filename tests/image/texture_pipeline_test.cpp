@@ -145,7 +145,9 @@ TEST(TexturePipeline, IdentityEditsAreBitIdenticalAndRealEditsTouchOnlyTheirMap)
         EXPECT_NEAR(m1[i], want, want * 0x1p-10) << i;
     }
     for (const auto& name : a.channel_names())
-        if (name != kParamLayers[0]) EXPECT_EQ(read_channel(maps, name), read_channel(tan, name)) << name;
+        if (name != kParamLayers[0]) {
+            EXPECT_EQ(read_channel(maps, name), read_channel(tan, name)) << name;
+        }
     EXPECT_NE(LayeredExrReader(tan).attribute(kAttrEdits).find("melanin x1.3"), std::string::npos);
     EXPECT_THROW(parse_param_edit("melanin", "1.3"), std::invalid_argument);
     EXPECT_THROW(parse_param_edit("freckles", "x2"), std::invalid_argument);
@@ -181,7 +183,9 @@ TEST(TexturePipeline, BadPixelsAreFlaggedNeverFatal) {
         LayeredExrReader r(maps);
         for (const auto& name : r.channel_names())
             for (float v : read_channel(maps, name))
-                if (name.rfind("albedo.", 0) != 0) EXPECT_TRUE(std::isfinite(v)) << method << " " << name;
+                if (name.rfind("albedo.", 0) != 0) {
+                    EXPECT_TRUE(std::isfinite(v)) << method << " " << name;
+                }
     }
 }
 
