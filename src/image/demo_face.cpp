@@ -82,16 +82,22 @@ FaceMaps synthesize_face(int width, int height, uint32_t seed) {
 
     // Feature placement (normalised coordinates), seeded.
     std::vector<Spot> freckles, stubble;
-    for (int i = 0; i < 180; ++i) {
-        const uint32_t h = hash3(i, 17, seed);
-        // Over the nose bridge and upper cheeks: a band around y = 0.45.
-        const float x = 0.22f + 0.56f * unit(h), y = 0.36f + 0.18f * unit(hash3(i, 18, seed));
+    // Freckles: denser over the nose bridge and upper cheeks (a soft band around y = 0.46),
+    // thinning out sideways; ~180 kept of 600 candidates.
+    for (int i = 0; i < 600; ++i) {
+        const float x = unit(hash3(i, 17, seed)), y = 0.30f + 0.30f * unit(hash3(i, 18, seed));
+        const float density = std::exp(-std::pow((x - 0.5f) / 0.2f, 2.0f) - std::pow((y - 0.46f) / 0.06f, 2.0f));
+        if (unit(hash3(i, 21, seed)) > density) continue;
         freckles.push_back({x, y, 0.003f + 0.005f * unit(hash3(i, 19, seed)), 0.03f + 0.05f * unit(hash3(i, 20, seed))});
     }
-    for (int i = 0; i < 1500; ++i) {
-        const float x = 0.15f + 0.7f * unit(hash3(i, 31, seed)), y = 0.80f + 0.18f * unit(hash3(i, 32, seed));
-        // Only below the lips, around the jaw.
-        if (std::fabs(x - 0.5f) < 0.12f && y < 0.86f) continue;
+    // Stubble: a crescent along the jaw (between two ellipses around the mouth), fading in
+    // towards the cheeks, never on the lips.
+    for (int i = 0; i < 4000; ++i) {
+        const float x = unit(hash3(i, 31, seed)), y = 0.62f + 0.38f * unit(hash3(i, 32, seed));
+        const float outer = std::hypot((x - 0.5f) / 0.40f, (y - 0.62f) / 0.40f);
+        const float inner = std::hypot((x - 0.5f) / 0.17f, (y - 0.80f) / 0.08f);
+        const float fade = smooth_step(0.70f, 0.85f, y);
+        if (outer > 1.0f || inner < 1.0f || unit(hash3(i, 34, seed)) > 0.6f * fade) continue;
         stubble.push_back({x, y, 0.0015f + 0.001f * unit(hash3(i, 33, seed)), 1});
     }
     const float aspect = float(width) / float(height);
