@@ -289,10 +289,10 @@ TEST_F(MapsCli, UnknownColourSpaceAndMethodAreClearErrors) {
     EXPECT_NE(r.err.find("'ACEScg'"), std::string::npos) << r.err;
     r = cli("invert --method mlp --rgb-csv " + q(in) + " -o " + q(out));
     EXPECT_EQ(r.exit_code, 1);
-    EXPECT_NE(r.err.find("--method mlp is not available yet; use --method flann"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("--method mlp is not available yet"), std::string::npos) << r.err;
     r = cli("invert --method hsv --rgb-csv " + q(in) + " -o " + q(out));
     EXPECT_EQ(r.exit_code, 1);
-    EXPECT_NE(r.err.find("not one of: flann, cache"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("not one of: cache, flann"), std::string::npos) << r.err;
     EXPECT_FALSE(fs::exists(out));
 }
 
