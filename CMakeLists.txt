@@ -70,9 +70,11 @@ target_compile_definitions(skinspace_table PRIVATE EIGEN_DONT_PARALLELIZE)
 skinspace_stage(forward DEPS skinspace_table)
 skinspace_stage(inverse DEPS skinspace_forward)
 target_link_libraries(skinspace_inverse PUBLIC lz4)
+find_package(nlohmann_json 3 REQUIRED)
+skinspace_stage(report DEPS skinspace_inverse nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX)
 
 add_library(skinspace INTERFACE)
-target_link_libraries(skinspace INTERFACE skinspace_inverse)
+target_link_libraries(skinspace INTERFACE skinspace_inverse skinspace_report)
 
 file(GLOB cli_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tools/skinspace/*.cpp)
 add_executable(skinspace_cli ${cli_srcs})

@@ -15,6 +15,7 @@ packages=(
   libeigen3-dev libopencolorio-dev opencolorio-tools libhdf5-dev
   libgtest-dev libbenchmark-dev libcli11-dev libtomlplusplus-dev libomp-dev
   liblz4-dev libflann-dev libopenexr-dev
+  nlohmann-json3-dev python3-matplotlib python3-numpy chromium
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -14,5 +14,6 @@ void add_info_command(CLI::App& app);
 void add_forward_command(CLI::App& app);
 void add_invert_command(CLI::App& app);
 void add_build_cache_command(CLI::App& app);
+void add_report_command(CLI::App& app);
 
 }  // namespace skinspace::cli

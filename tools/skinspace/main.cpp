@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
     skinspace::cli::add_forward_command(app);
     skinspace::cli::add_invert_command(app);
     skinspace::cli::add_build_cache_command(app);
+    skinspace::cli::add_report_command(app);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

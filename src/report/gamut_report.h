@@ -1,0 +1,63 @@
+#pragma once
+// Gamut report: where the table's colours lie in CIELAB (D65, CIE 1931 2-degree) and how much
+// of each measured set they cover.
+//
+// Table colours ("the cloud"): the ForwardMap colour at every node and at `refine - 1` evenly
+// spaced points between neighbouring nodes along every axis, in the warped coordinates (refine
+// = 2: nodes and cell midpoints, ~2^5 = 32 x the node count). Sampling the interpolated map,
+// not only the nodes, matters because neighbouring nodes can lie several dE*ab apart at low
+// melanin.
+//
+// Coverage, two numbers per measured set:
+//   * inside the table gamut: the colour's voxel is occupied. The gamut boundary is an
+//     occupancy grid in CIELAB (cubic voxels of voxel_de_ab units; a voxel is occupied when a
+//     cloud colour falls in it), followed by a morphological closing (dilate, then erode) with
+//     a cube of closing_voxels voxels, which fills holes smaller than that between samples but
+//     keeps the boundary where it is. Why not a convex hull: the skin gamut is not convex (the
+//     melanin / blood sheets bend in L*-b*), a hull would count colours in its concavities
+//     (e.g. desaturated darks) as covered.
+//   * within dE00 1 of a table colour: the smallest CIEDE2000 difference to a cloud colour is
+//     below near_de00. Found among the `knn` nearest cloud colours in dE*ab (exact FLANN kNN);
+//     since those need not contain the dE00-nearest one, the reported nearest_de00 is an upper
+//     bound of the true minimum, so the share is a lower bound (with knn = 32 on the default
+//     table the two agree for every measured colour tried).
+// ITA (individual typology angle, Chardon, Cretois, Hourseau, Int. J. Cosmet. Sci. 13:191-208,
+// 1991): ITA = atan2(L* - 50, b*) in degrees (= arctan((L* - 50) / b*) for b* > 0). The
+// histogram uses 5-degree bins over [-90, 90]; the category limits of Del Bino & Bernerd
+// (Br. J. Dermatol. 169 Suppl. 3:33-40, 2013, doi:10.1111/bjd.12529) are listed for the plot:
+// > 55 very light, 41-55 light, 28-41 intermediate, 10-28 tan, -30-10 brown, < -30 dark.
+//
+// JSON (one object, written by the CLI to report.json): "kind": "gamut", "table" {path, nodes,
+// samples, refine, voxel_de_ab, closing_voxels, volume_de_ab3, lab_min, lab_max,
+// density_lb / density_ab {x_edges, y_edges, counts[x][y]}, ita {edges, fraction}}, "sets"
+// [{label, path, count, names, lab[[L,a,b]], ita_deg, inside, nearest_de00, coverage_inside,
+// coverage_near, ita_counts, notes}], "settings". Every number a figure shows is in there.
+//
+// Thread-safety: a free function (OpenMP inside). Throws what ColorMatcher throws.
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "report/report_inputs.h"
+
+namespace skinspace {
+
+struct GamutOptions {
+    int refine = 2;            // cloud samples per cell edge (1 = nodes only)
+    double voxel_de_ab = 1.0;  // occupancy voxel edge, CIELAB units
+    int closing_voxels = 1;    // closing radius in voxels (0 = no closing)
+    int knn = 32;              // dE*ab neighbours examined for the nearest dE00
+    double near_de00 = 1.0;    // "within dE00 1 of a table colour"
+    double hist_bin_lab = 1.0; // density histogram bin edge, CIELAB units
+};
+
+nlohmann::json gamut_report(const ReportTable& table, const std::vector<MeasuredSet>& sets,
+                            const GamutOptions& options = {});
+
+// ITA in degrees of a CIELAB colour (see above).
+double ita_deg(const Eigen::Vector3d& lab);
+
+// The cloud's CIELAB colours (n x 3 floats, row-major), as described above.
+std::vector<float> table_lab_cloud(const ForwardMap& forward, int refine);
+
+}  // namespace skinspace

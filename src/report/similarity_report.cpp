@@ -1,0 +1,196 @@
+#include "report/similarity_report.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "report/spectral_metrics.h"
+
+namespace skinspace {
+namespace {
+
+using nlohmann::json;
+
+json params_json(const SkinParams& p) {
+    return json::array({p.melanin, p.eumelanin_ratio, p.blood, p.oxygenation, p.thickness_um});
+}
+
+json stats(const std::vector<double>& v) {
+    return {{"median", quantile(v, 0.5)}, {"p95", quantile(v, 0.95)}, {"max", quantile(v, 1.0)},
+            {"min", quantile(v, 0.0)}};
+}
+
+json metrics_columns(const std::vector<SpectralMetrics>& m) {
+    std::vector<double> rms, gfc, angle;
+    for (const SpectralMetrics& x : m) {
+        rms.push_back(x.rms);
+        gfc.push_back(x.gfc);
+        angle.push_back(x.angle_deg);
+    }
+    return {{"rms", rms}, {"gfc", gfc}, {"angle_deg", angle}};
+}
+
+json metrics_summary(const json& columns) {
+    json s;
+    for (const char* k : {"rms", "gfc", "angle_deg"}) s[k] = stats(columns[k].get<std::vector<double>>());
+    return s;
+}
+
+}  // namespace
+
+SkinParams node_params(const Grid& grid, size_t node) {
+    std::array<double, kParamCount> v{};
+    for (int a = kParamCount - 1; a >= 0; --a) {
+        const Axis& ax = grid.axes[size_t(a)];
+        const size_t k = node % size_t(ax.nodes);
+        node /= size_t(ax.nodes);
+        const double t = double(k) / double(ax.nodes - 1);
+        v[size_t(a)] = warp_inverse(ax.warp, ax.u_min() + t * (ax.u_max() - ax.u_min()));
+    }
+    return array_to_params(v);
+}
+
+std::vector<size_t> closest_nodes(const SkinTable& table, const MeasuredSpectra& m,
+                                  const std::vector<std::vector<bool>>& use, size_t block_nodes) {
+    const double t_lo = table.wavelengths_nm.front(), t_hi = table.wavelengths_nm.back();
+    std::vector<size_t> bands;  // indices into m's grid inside the table range
+    std::vector<double> at_nm;
+    for (size_t i = 0; i < m.wavelength_nm.size(); ++i)
+        if (m.wavelength_nm[i] >= t_lo && m.wavelength_nm[i] <= t_hi) {
+            bands.push_back(i);
+            at_nm.push_back(m.wavelength_nm[i]);
+        }
+    const size_t S = m.size(), B = bands.size(), W = table.wavelengths();
+    std::vector<size_t> best(S, 0);
+    if (B == 0 || S == 0) return best;
+    const LinearResampler resample(table.wavelengths_nm, at_nm);
+    // Masked squared distance d(n, s) = sum_b k_sb (t_nb - m_sb)^2
+    //   = (T.^2 K^T)(n, s) - 2 (T (K.*M)^T)(n, s) + sum_b k_sb m_sb^2.
+    Eigen::MatrixXf K(S, B), KM(S, B);
+    Eigen::VectorXf mm = Eigen::VectorXf::Zero(Eigen::Index(S)), count = mm;
+    for (size_t s = 0; s < S; ++s)
+        for (size_t b = 0; b < B; ++b) {
+            const float k = use[s][bands[b]] ? 1.0f : 0.0f, v = float(m.values[s][bands[b]]);
+            K(Eigen::Index(s), Eigen::Index(b)) = k;
+            KM(Eigen::Index(s), Eigen::Index(b)) = k * v;
+            mm[Eigen::Index(s)] += k * v * v;
+            count[Eigen::Index(s)] += k;
+        }
+    std::vector<float> best_d(S, INFINITY);
+    Eigen::MatrixXf T;
+    std::vector<float> row(B);
+    for_each_node_block(table, block_nodes, [&](size_t first, size_t n, const float* spectra) {
+        T.resize(Eigen::Index(n), Eigen::Index(B));
+        for (size_t r = 0; r < n; ++r) {
+            resample.apply(spectra + r * W, row.data());
+            for (size_t b = 0; b < B; ++b) T(Eigen::Index(r), Eigen::Index(b)) = row[b];
+        }
+        const Eigen::MatrixXf D =
+            T.array().square().matrix() * K.transpose() - 2.0f * (T * KM.transpose());
+        for (size_t s = 0; s < S; ++s) {
+            Eigen::Index arg = 0;
+            const float d = D.col(Eigen::Index(s)).minCoeff(&arg) + mm[Eigen::Index(s)];
+            if (d < best_d[s]) {
+                best_d[s] = d;
+                best[s] = first + size_t(arg);
+            }
+        }
+    });
+    return best;
+}
+
+json similarity_report(const ReportTable& t, const InverseMap& inverse, const std::vector<MeasuredSet>& sets,
+                       const SimilarityOptions& o) {
+    const SkinTable& table = *t.table;
+    const double t_lo = table.wavelengths_nm.front(), t_hi = table.wavelengths_nm.back();
+    const double vis_hi = std::min(780.0, t_hi);
+    const size_t W = table.wavelengths();
+    json out;
+    out["kind"] = "similarity";
+    out["table"] = {{"path", t.path}, {"nodes", table.nodes()}, {"wavelength_nm", table.wavelengths_nm}};
+    out["ranges_nm"] = {{"vis", {t_lo, vis_hi}}, {"full", {t_lo, t_hi}}};
+    out["sets"] = json::array();
+    for (const MeasuredSet& set : sets) {
+        const MeasuredSpectra& m = set.spectra;
+        const size_t S = m.size();
+        std::vector<std::vector<bool>> use_full(S), use_vis(S);
+        for (size_t s = 0; s < S; ++s) {
+            use_full[s] = measured_bands(m, s, t_lo, t_hi);
+            use_vis[s] = measured_bands(m, s, t_lo, vis_hi);
+        }
+        const std::vector<size_t> closest = closest_nodes(table, m, use_full, o.block_nodes);
+        const RecoveredSet rec = recover_spectra(inverse, m);
+
+        // Both model spectra of every measured one, on the measured grid (clamped into the
+        // table range; out-of-range bands are masked out anyway).
+        std::vector<double> at_nm(m.wavelength_nm);
+        for (double& w : at_nm) w = std::clamp(w, t_lo, t_hi);
+        const LinearResampler resample(table.wavelengths_nm, at_nm);
+        std::vector<SpectralMetrics> c_vis(S), c_full(S), r_vis(S), r_full(S);
+        std::vector<std::vector<double>> c_spec(S), r_spec(S);
+        json c_params = json::array(), r_params = json::array();
+        std::vector<double> occlusion(S), residual(S);
+        std::vector<bool> in_gamut(S);
+        for (size_t s = 0; s < S; ++s) {
+            std::vector<float> node_spec(W);
+            table.spectrum(closest[s], node_spec.data());
+            c_spec[s].assign(node_spec.begin(), node_spec.end());
+            r_spec[s].resize(W);
+            for (size_t i = 0; i < W; ++i) r_spec[s][i] = rec.spectra(Eigen::Index(s), Eigen::Index(i));
+            const std::vector<double> c_at = resample.apply(c_spec[s]), r_at = resample.apply(r_spec[s]);
+            c_vis[s] = spectral_metrics(m.values[s], c_at, use_vis[s]);
+            c_full[s] = spectral_metrics(m.values[s], c_at, use_full[s]);
+            r_vis[s] = spectral_metrics(m.values[s], r_at, use_vis[s]);
+            r_full[s] = spectral_metrics(m.values[s], r_at, use_full[s]);
+            c_params.push_back(params_json(node_params(table.grid, closest[s])));
+            r_params.push_back(params_json(rec.inverse[s].params));
+            occlusion[s] = rec.inverse[s].occlusion;
+            residual[s] = rec.inverse[s].residual_de00;
+            in_gamut[s] = rec.inverse[s].in_gamut;
+        }
+        json closest_j = {{"node", closest}, {"params", c_params}, {"vis", metrics_columns(c_vis)},
+                          {"full", metrics_columns(c_full)}};
+        json recovered_j = {{"params", r_params},         {"occlusion", occlusion},
+                            {"residual_de00", residual},  {"in_gamut", in_gamut},
+                            {"vis", metrics_columns(r_vis)}, {"full", metrics_columns(r_full)}};
+        json summary;
+        for (const char* range : {"vis", "full"}) {
+            summary["closest"][range] = metrics_summary(closest_j[range]);
+            summary["recovered"][range] = metrics_summary(recovered_j[range]);
+        }
+        std::vector<size_t> order(S);
+        std::iota(order.begin(), order.end(), size_t(0));
+        std::sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+            const double ra = std::isnan(r_full[a].rms) ? -1 : r_full[a].rms;
+            const double rb = std::isnan(r_full[b].rms) ? -1 : r_full[b].rms;
+            return ra > rb || (ra == rb && a < b);
+        });
+        json worst = json::array();
+        for (size_t k = 0; k < std::min(o.worst_cases, S); ++k) {
+            const size_t s = order[k];
+            std::vector<bool> mask(m.measured[s].begin(), m.measured[s].end());
+            worst.push_back({{"index", s},
+                             {"name", m.names[s]},
+                             {"wavelength_nm", m.wavelength_nm},
+                             {"measured", m.values[s]},
+                             {"measured_mask", mask},
+                             {"recovered", r_spec[s]},
+                             {"closest", c_spec[s]},
+                             {"recovered_rms_full", r_full[s].rms},
+                             {"closest_rms_full", c_full[s].rms}});
+        }
+        out["sets"].push_back({{"label", set.label},
+                               {"path", m.path},
+                               {"count", S},
+                               {"names", m.names},
+                               {"measured_range_nm", {set.measured_min_nm, set.measured_max_nm}},
+                               {"closest", closest_j},
+                               {"recovered", recovered_j},
+                               {"summary", summary},
+                               {"worst", worst},
+                               {"notes", m.notes}});
+    }
+    return out;
+}
+
+}  // namespace skinspace
