@@ -19,8 +19,11 @@
 //   * within dE00 1 of a table colour: the smallest CIEDE2000 difference to a cloud colour is
 //     below near_de00. Found among the `knn` nearest cloud colours in dE*ab (exact FLANN kNN);
 //     since those need not contain the dE00-nearest one, the reported nearest_de00 is an upper
-//     bound of the true minimum, so the share is a lower bound (with knn = 32 on the default
-//     table the two agree for every measured colour tried).
+//     bound of the true minimum and the share a lower bound. The gap is negligible near the
+//     gamut, where the cloud is dense (the 32 nearest lie within a fraction of a dE*ab), and
+//     grows far outside it: for a saturated blue ~28 dE00 away, the refine = 2 cloud gave 1
+//     dE00 more than the nodes alone (tests/report/report_case_test.cpp). Far colours are not
+//     covered either way.
 // ITA (individual typology angle, Chardon, Cretois, Hourseau, Int. J. Cosmet. Sci. 13:191-208,
 // 1991): ITA = atan2(L* - 50, b*) in degrees (= arctan((L* - 50) / b*) for b* > 0). The
 // histogram uses 5-degree bins over [-90, 90]; the category limits of Del Bino & Bernerd

@@ -41,7 +41,11 @@ int run_process(const std::vector<std::string>& argv, bool quiet) {
 }
 
 bool has_matplotlib(const std::string& python) {
-    return run_process({python, "-c", "import matplotlib, numpy"}, true) == 0;
+    // find_spec instead of import: a full matplotlib import costs ~1 s, paid again by the renderer.
+    return run_process({python, "-c",
+                        "import importlib.util, sys; "
+                        "sys.exit(not all(importlib.util.find_spec(m) for m in ('matplotlib', 'numpy')))"},
+                       true) == 0;
 }
 
 }  // namespace

@@ -81,10 +81,18 @@ json metamerism_report(const ReportTable& t, const InverseMap* inverse, const st
                 summary[names[k]]["index"] = stats(mi);
             }
         }
+        json rec_params = json::array();
+        std::vector<double> occlusion(S), residual(S);
+        for (size_t s = 0; s < S; ++s) {
+            rec_params.push_back(params_json(rec.inverse[s].params));
+            occlusion[s] = rec.inverse[s].occlusion;
+            residual[s] = rec.inverse[s].residual_de00;
+        }
         out["sets"].push_back({{"label", set.label},
                                {"path", m.path},
                                {"count", S},
                                {"names", m.names},
+                               {"recovered", {{"params", rec_params}, {"occlusion", occlusion}, {"residual_de00", residual}}},
                                {"de00", de},
                                {"index", index},
                                {"summary", summary},

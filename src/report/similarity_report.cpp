@@ -65,18 +65,20 @@ std::vector<size_t> closest_nodes(const SkinTable& table, const MeasuredSpectra&
     if (B == 0 || S == 0) return best;
     const LinearResampler resample(table.wavelengths_nm, at_nm);
     // Masked squared distance d(n, s) = sum_b k_sb (t_nb - m_sb)^2
-    //   = (T.^2 K^T)(n, s) - 2 (T (K.*M)^T)(n, s) + sum_b k_sb m_sb^2.
+    //   = (T.^2 K^T)(n, s) - 2 (T (K.*M)^T)(n, s) + sum_b k_sb m_sb^2; the last term is the
+    // same for every node, so the ranking leaves it out.
     Eigen::MatrixXf K(S, B), KM(S, B);
-    Eigen::VectorXf mm = Eigen::VectorXf::Zero(Eigen::Index(S)), count = mm;
     for (size_t s = 0; s < S; ++s)
         for (size_t b = 0; b < B; ++b) {
             const float k = use[s][bands[b]] ? 1.0f : 0.0f, v = float(m.values[s][bands[b]]);
             K(Eigen::Index(s), Eigen::Index(b)) = k;
             KM(Eigen::Index(s), Eigen::Index(b)) = k * v;
-            mm[Eigen::Index(s)] += k * v * v;
-            count[Eigen::Index(s)] += k;
         }
-    std::vector<float> best_d(S, INFINITY);
+    // The float expansion cancels (sum m^2 ~ 1 against differences ~1e-7), so it only
+    // shortlists: the kCandidates smallest per spectrum are re-ranked exactly in double.
+    constexpr size_t kCandidates = 16;
+    using Candidate = std::pair<float, size_t>;  // (approximate distance, node), max-heap
+    std::vector<std::vector<Candidate>> heap(S);
     Eigen::MatrixXf T;
     std::vector<float> row(B);
     for_each_node_block(table, block_nodes, [&](size_t first, size_t n, const float* spectra) {
@@ -87,15 +89,44 @@ std::vector<size_t> closest_nodes(const SkinTable& table, const MeasuredSpectra&
         }
         const Eigen::MatrixXf D =
             T.array().square().matrix() * K.transpose() - 2.0f * (T * KM.transpose());
-        for (size_t s = 0; s < S; ++s) {
-            Eigen::Index arg = 0;
-            const float d = D.col(Eigen::Index(s)).minCoeff(&arg) + mm[Eigen::Index(s)];
-            if (d < best_d[s]) {
-                best_d[s] = d;
-                best[s] = first + size_t(arg);
+#pragma omp parallel for schedule(static)
+        for (long long ss = 0; ss < (long long)S; ++ss) {
+            const size_t s = size_t(ss);
+            std::vector<Candidate>& h = heap[s];
+            for (size_t r = 0; r < n; ++r) {
+                const float d = D(Eigen::Index(r), Eigen::Index(s));
+                if (h.size() < kCandidates) {
+                    h.emplace_back(d, first + r);
+                    std::push_heap(h.begin(), h.end());
+                } else if (d < h.front().first) {
+                    std::pop_heap(h.begin(), h.end());
+                    h.back() = {d, first + r};
+                    std::push_heap(h.begin(), h.end());
+                }
             }
         }
     });
+#pragma omp parallel for schedule(dynamic, 4)
+    for (long long ss = 0; ss < (long long)S; ++ss) {
+        const size_t s = size_t(ss);
+        std::vector<float> spec(W);
+        std::vector<double> at(B);
+        double best_d = INFINITY;
+        for (const Candidate& c : heap[s]) {
+            table.spectrum(c.second, spec.data());
+            resample.apply(spec.data(), at.data());
+            double d = 0;
+            for (size_t b = 0; b < B; ++b) {
+                if (!use[s][bands[b]]) continue;
+                const double e = double(at[b]) - m.values[s][bands[b]];
+                d += e * e;
+            }
+            if (d < best_d || (d == best_d && c.second < best[s])) {
+                best_d = d;
+                best[s] = c.second;
+            }
+        }
+    }
     return best;
 }
 

@@ -22,7 +22,9 @@
 // params are [melanin, eumelanin_ratio, blood, oxygenation, thickness_um].
 //
 // Cost: the closest search is two float matrix products per block of nodes (masked squared
-// distances), ~N x bands x spectra multiply-adds.
+// distances), ~N x bands x spectra multiply-adds. Float cancellation there is ~1e-7 of the
+// squared norm, more than the gap between near-identical nodes, so it only shortlists the 16
+// nearest per spectrum; those are re-ranked exactly in double (ties: the lower node index).
 // Thread-safety: free function (OpenMP / Eigen inside). Throws what the inputs throw.
 #include <vector>
 
