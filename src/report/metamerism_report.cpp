@@ -177,30 +177,47 @@ json metamerism_report(const ReportTable& t, const InverseMap* inverse, const st
     std::sort(order.begin(), order.end(), [&](size_t a, size_t b) {
         return pairs[a].max_index > pairs[b].max_index || (pairs[a].max_index == pairs[b].max_index && a < b);
     });
-    std::vector<bool> used(N, false);
-    pj["top"] = json::array();
-    for (size_t q : order) {
-        if (pj["top"].size() >= o.top_pairs) break;
-        const Pair& p = pairs[q];
-        if (used[p.a] || used[p.b]) continue;
-        used[p.a] = used[p.b] = true;
-        json idx_j, de_j;
-        for (size_t k = 1; k < I; ++k) {
-            const Eigen::Vector3d& white = table_matchers[k].white_xyz();
-            idx_j[names[k]] = pair_index[k][q];
-            de_j[names[k]] = ciede2000(xyz_to_lab(xyz_of(k, p.a), white), xyz_to_lab(xyz_of(k, p.b), white));
+    // Typical skin: the box of FitPrior (MODEL.md "typical skin"), the same one the inverse uses.
+    const FitPrior prior;
+    auto typical = [&](size_t node) {
+        const auto v = params_to_array(node_params(table.grid, node));
+        for (int a = 0; a < kParamCount; ++a)
+            if (v[size_t(a)] < prior.typical_min[size_t(a)] - 1e-9 || v[size_t(a)] > prior.typical_max[size_t(a)] + 1e-9)
+                return false;
+        return true;
+    };
+    auto pick = [&](bool typical_only) {
+        std::vector<bool> used(N, false);
+        json list = json::array();
+        for (size_t q : order) {
+            if (list.size() >= o.top_pairs) break;
+            const Pair& p = pairs[q];
+            if (used[p.a] || used[p.b]) continue;
+            if (typical_only && !(typical(p.a) && typical(p.b))) continue;
+            used[p.a] = used[p.b] = true;
+            json idx_j, de_j;
+            for (size_t k = 1; k < I; ++k) {
+                const Eigen::Vector3d& white = table_matchers[k].white_xyz();
+                idx_j[names[k]] = pair_index[k][q];
+                de_j[names[k]] = ciede2000(xyz_to_lab(xyz_of(k, p.a), white), xyz_to_lab(xyz_of(k, p.b), white));
+            }
+            std::vector<float> sa(W), sb(W);
+            table.spectrum(p.a, sa.data());
+            table.spectrum(p.b, sb.data());
+            list.push_back({{"nodes", {p.a, p.b}},
+                            {"params", {params_json(node_params(table.grid, p.a)), params_json(node_params(table.grid, p.b))}},
+                            {"de00_reference", p.de_ref},
+                            {"index", idx_j},
+                            {"de00", de_j},
+                            {"max_index", p.max_index},
+                            {"spectra", {std::vector<double>(sa.begin(), sa.end()), std::vector<double>(sb.begin(), sb.end())}}});
         }
-        std::vector<float> sa(W), sb(W);
-        table.spectrum(p.a, sa.data());
-        table.spectrum(p.b, sb.data());
-        pj["top"].push_back({{"nodes", {p.a, p.b}},
-                             {"params", {params_json(node_params(table.grid, p.a)), params_json(node_params(table.grid, p.b))}},
-                             {"de00_reference", p.de_ref},
-                             {"index", idx_j},
-                             {"de00", de_j},
-                             {"max_index", p.max_index},
-                             {"spectra", {std::vector<double>(sa.begin(), sa.end()), std::vector<double>(sb.begin(), sb.end())}}});
-    }
+        return list;
+    };
+    pj["top"] = pick(false);
+    pj["top_typical"] = pick(true);
+    pj["typical_min"] = prior.typical_min;
+    pj["typical_max"] = prior.typical_max;
     out["pairs"] = pj;
     return out;
 }

@@ -17,14 +17,17 @@
 // reconstruction). For every pair: M_t per test illuminant. Reported: the number of pairs, the
 // distribution of M_t per illuminant (quantiles and a histogram), and the top_pairs pairs of
 // largest max_t M_t, chosen greedily so that no node appears twice, with their parameters and
-// spectra.
+// spectra; and the same list among pairs whose two nodes both lie in typical skin (the
+// FitPrior box of inverse/refine.h, MODEL.md), since the largest separations overall come from
+// the corners of the ranges (oxygenation 0, thickness 10 um).
 //
 // JSON: "kind": "metamerism", "reference", "illuminants" (test names), "table" {path, nodes,
 // wavelength_nm}, "sets" [{label, path, count, names, de00 {ILL: [per spectrum]},
 // index {ILL: [...]}, summary {ILL: {de00 {median, p95, max}, index {...}}}}],
 // "pairs" {match_de00, pair_knn, count, index_summary {ILL: {median, p95, max}},
 // index_hist {edges, counts {ILL: [...]}}, top [{nodes, params [2][5], de00_reference,
-// index {ILL}, de00 {ILL}, max_index, spectra [2][W]}]}.
+// index {ILL}, de00 {ILL}, max_index, spectra [2][W]}], top_typical [same], typical_min,
+// typical_max}.
 //
 // Thread-safety: free function (OpenMP inside). Throws std::invalid_argument for an unknown
 // illuminant (listing the valid ones) and what the inputs throw.
@@ -33,6 +36,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "inverse/refine.h"
 #include "report/report_inputs.h"
 
 namespace skinspace {

@@ -81,7 +81,8 @@ def density_panel(ax, dens, xlabel, ylabel):
     xc, yc = 0.5 * (xe[1:] + xe[:-1]), 0.5 * (ye[1:] + ye[:-1])
     with np.errstate(divide="ignore"):
         logc = np.where(counts > 0, np.log10(counts), np.nan)
-    filled = ax.contourf(xc, yc, logc.T, levels=8, cmap="Greys", alpha=0.85)
+    top = max(1.0, float(np.ceil(np.nanmax(logc)))) if np.isfinite(logc).any() else 1.0
+    filled = ax.contourf(xc, yc, logc.T, levels=np.arange(0, top + 0.25, 0.5), cmap="Greys", alpha=0.85)
     ax.contour(xc, yc, (counts > 0).T.astype(float), levels=[0.5], colors="k", linewidths=0.8)
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
@@ -123,11 +124,15 @@ def render_gamut(r):
     axes[0].set_title("a*-b* plane")
     axes[1].set_title("L*-b* plane")
     cb = fig.colorbar(filled, ax=axes, shrink=0.85, pad=0.02)
-    cb.set_label("table colours per 1x1 bin (log10)")
+    cb.set_ticks(np.arange(0, filled.levels[-1] + 0.01, 1.0))
+    cb.set_ticklabels([f"{10 ** k:,.0f}" for k in np.arange(0, filled.levels[-1] + 0.01, 1.0)])
+    bin_edge = t["density_ab"]["x_edges"][1] - t["density_ab"]["x_edges"][0]
+    cb.set_label(f"table colours per {bin_edge:g} x {bin_edge:g} bin (log scale)")
     if sets:
         axes[1].legend(loc="lower right", fontsize=8, framealpha=0.9)
-    body.append(figure_html(fig, "Table colour density (grey, contour = extent of the table's colours) and "
-                                 "measured colours (filled: inside the table gamut, hollow: outside)."))
+    body.append(figure_html(fig, "Table colour density (grey; black line = extent of the table's colours) and "
+                                 "measured colours (filled: inside the 3-D table gamut, hollow: outside). Both planes "
+                                 "are projections: a colour outside the gamut can still lie over the grey area."))
 
     fig, ax = plt.subplots(figsize=(11, 4.2))
     edges = np.array(t["ita"]["edges"])
@@ -264,6 +269,44 @@ def render_similarity(r):
 
 # ---------------------------------------------------------------- metamerism
 
+def pairs_html(r, top, title):
+    ref, tests = r["reference"], r["illuminants"]
+    out = [f"<h3>{esc(title)}</h3>"]
+    if not top:
+        out.append("<p>No matching pair.</p>")
+        return "".join(out)
+    rows = []
+    for k, p in enumerate(top):
+        worst_ill = max(tests, key=lambda n: p["index"][n])
+        for side in (0, 1):
+            rows.append([f"{k + 1}{'ab'[side]}", p["nodes"][side]] + [num(v, 3) for v in p["params"][side]] +
+                        ([num(p["de00_reference"]), f"{num(p['max_index'])} ({worst_ill})"] if side == 0
+                         else ["", ""]))
+    out.append(table_html(["pair", "node"] + PARAM_NAMES + [f"dE00 {ref}", "max M_t (illuminant)"], rows))
+    wl = np.array(r["table"]["wavelength_nm"], dtype=float)
+    ncol = 3
+    nrow = (len(top) + ncol - 1) // ncol
+    fig, axes = plt.subplots(nrow, ncol, figsize=(14, 3.4 * nrow), squeeze=False)
+    for k, p in enumerate(top):
+        ax = axes[k // ncol, k % ncol]
+        worst_ill = max(tests, key=lambda n: p["index"][n])
+        ax.plot(wl, p["spectra"][0], color="#d62728", label=f"{k + 1}a node {p['nodes'][0]}")
+        ax.plot(wl, p["spectra"][1], color="#1f77b4", linestyle="--", label=f"{k + 1}b node {p['nodes'][1]}")
+        ax.axvspan(780, wl.max(), color="0.92", zorder=0)
+        ax.set_xlim(wl.min(), wl.max())
+        ax.set_title(f"pair {k + 1}: dE00 {ref} {num(p['de00_reference'], 2)}, M_t {num(p['max_index'], 3)} "
+                     f"under {worst_ill}", fontsize=9)
+        ax.set_xlabel("wavelength (nm)")
+        ax.set_ylabel("reflectance")
+        ax.legend(fontsize=7)
+        ax.grid(alpha=0.3)
+    for k in range(len(top), nrow * ncol):
+        axes[k // ncol, k % ncol].axis("off")
+    fig.tight_layout()
+    out.append(figure_html(fig, f"{title}: spectra of each pair; grey band = beyond 780 nm (no effect on colour)."))
+    return "".join(out)
+
+
 def render_metamerism(r):
     ref, tests = r["reference"], r["illuminants"]
     sets, pairs = r["sets"], r["pairs"]
@@ -331,37 +374,12 @@ def render_metamerism(r):
         axes[1].grid(alpha=0.3)
         fig.tight_layout()
         body.append(figure_html(fig, "Metamerism index of the matching table pairs, per test illuminant."))
-    top = pairs["top"]
-    if top:
-        rows = []
-        for k, p in enumerate(top):
-            worst_ill = max(tests, key=lambda n: p["index"][n])
-            for side in (0, 1):
-                rows.append([f"{k + 1}{'ab'[side]}", p["nodes"][side]] + [num(v, 3) for v in p["params"][side]] +
-                            ([num(p["de00_reference"]), f"{num(p['max_index'])} ({worst_ill})"] if side == 0
-                             else ["", ""]))
-        body.append(table_html(["pair", "node"] + PARAM_NAMES + [f"dE00 {ref}", "max M_t (illuminant)"], rows))
-        wl = np.array(r["table"]["wavelength_nm"], dtype=float)
-        ncol = 3
-        nrow = (len(top) + ncol - 1) // ncol
-        fig, axes = plt.subplots(nrow, ncol, figsize=(14, 3.4 * nrow), squeeze=False)
-        for k, p in enumerate(top):
-            ax = axes[k // ncol, k % ncol]
-            worst_ill = max(tests, key=lambda n: p["index"][n])
-            ax.plot(wl, p["spectra"][0], color="#d62728", label=f"{k + 1}a node {p['nodes'][0]}")
-            ax.plot(wl, p["spectra"][1], color="#1f77b4", linestyle="--", label=f"{k + 1}b node {p['nodes'][1]}")
-            ax.axvspan(780, wl.max(), color="0.92", zorder=0)
-            ax.set_xlim(wl.min(), wl.max())
-            ax.set_title(f"dE00 {ref} {num(p['de00_reference'], 2)}; M_t {num(p['max_index'], 3)} under {worst_ill}",
-                         fontsize=9)
-            ax.set_xlabel("wavelength (nm)")
-            ax.set_ylabel("reflectance")
-            ax.legend(fontsize=7)
-            ax.grid(alpha=0.3)
-        for k in range(len(top), nrow * ncol):
-            axes[k // ncol, k % ncol].axis("off")
-        fig.tight_layout()
-        body.append(figure_html(fig, "Spectra of the pairs that separate most; grey band = beyond 780 nm."))
+    body.append(pairs_html(r, pairs["top"], "Pairs that separate most, over the whole table"))
+    lo, hi = pairs.get("typical_min"), pairs.get("typical_max")
+    if lo and hi:
+        box = ", ".join(f"{n} {a:g}-{b:g}" for n, a, b in zip(PARAM_NAMES, lo, hi))
+        body.append(pairs_html(r, pairs.get("top_typical", []),
+                               f"Pairs that separate most, both tones in typical skin ({box})"))
     body.append(notes_html(sets))
     return "Illuminant metamerism report", body
 
