@@ -5,22 +5,27 @@
 // Table colours ("the cloud"): the ForwardMap colour at every node and at `refine - 1` evenly
 // spaced points between neighbouring nodes along every axis, in the warped coordinates (refine
 // = 2: nodes and cell midpoints, ~2^5 = 32 x the node count). Sampling the interpolated map,
-// not only the nodes, matters because neighbouring nodes can lie several dE*ab apart at low
-// melanin.
+// not only the nodes, matters: on lut/default.h5 neighbouring melanin nodes lie 2.65 dE*ab
+// apart on average (6.2 at most), so the nodes alone leave holes in 1-unit voxels.
 //
 // Coverage, two numbers per measured set:
 //   * inside the table gamut: the colour's voxel is occupied. The gamut boundary is an
 //     occupancy grid in CIELAB (cubic voxels of voxel_de_ab units; a voxel is occupied when a
 //     cloud colour falls in it), followed by a morphological closing (dilate, then erode) with
-//     a cube of closing_voxels voxels, which fills holes smaller than that between samples but
-//     keeps the boundary where it is. Why not a convex hull: the skin gamut is not convex (the
-//     melanin / blood sheets bend in L*-b*), a hull would count colours in its concavities
-//     (e.g. desaturated darks) as covered.
+//     a cube of half-width closing_voxels, which fills holes up to that size between samples
+//     but keeps the boundary where it is. Why not a convex hull: the skin gamut is not convex
+//     (in the L*-b* plane its dark end is a narrow tongue beside empty regions), and a hull
+//     would count colours in those concavities as covered.
+//     Measured on lut/default.h5 with both ../shared measured sets (Vrhel 26, HySpex 69):
+//     nodes only 29,284 (dE*ab)^3, inside 88.5 % / 78.3 %; nodes + closing 40,577, 92.3 % /
+//     92.8 %; refine 2 43,782, 96.2 % / 100 %; refine 2 + closing (default) 44,833, 96.2 % /
+//     100 %. With refine 2 the closing changes the volume by 2.4 % and no decision.
 //   * within dE00 1 of a table colour: the smallest CIEDE2000 difference to a cloud colour is
 //     below near_de00. Found among the `knn` nearest cloud colours in dE*ab (exact FLANN kNN);
 //     since those need not contain the dE00-nearest one, the reported nearest_de00 is an upper
 //     bound of the true minimum and the share a lower bound. The gap is negligible near the
-//     gamut, where the cloud is dense (the 32 nearest lie within a fraction of a dE*ab), and
+//     gamut, where the cloud is dense (default table: 5.3 M colours in ~45,000 (dE*ab)^3, so
+//     on average the 32 nearest lie within ~0.4 dE*ab), and
 //     grows far outside it: for a saturated blue ~28 dE00 away, the refine = 2 cloud gave 1
 //     dE00 more than the nodes alone (tests/report/report_case_test.cpp). Far colours are not
 //     covered either way.

@@ -23,10 +23,11 @@
 // Edge cases: n = 0 gives NaN for all three; a zero spectrum (|m| or |r| = 0) gives GFC NaN
 // and angle NaN (no shape), RMS stays defined.
 //
-// Special metamerism index for a change in illuminant (CIE 15:2004, section 9.2 "special
-// metamerism index: change in illuminant"; ISO 3664:2009 uses the same construction for
-// viewing sources): two specimens that match under a reference illuminant (here D65) are
-// compared under a test illuminant t. The variant used throughout skinspace:
+// Special metamerism index for a change in illuminant (CIE 15:2004 Colorimetry, the
+// recommendation "special metamerism index: change in illuminant"; ISO 3664:2009 rates D50
+// simulators with the same construction through CIE 51): two specimens that match under a
+// reference illuminant (here D65) are compared under a test illuminant t. The variant used
+// throughout skinspace:
 //   * tristimulus values XYZ_{1,r}, XYZ_{2,r} under the reference and XYZ_{1,t}, XYZ_{2,t}
 //     under the test illuminant (CIE 1931 2-degree, Y = 1 for the perfect reflector);
 //   * the CIE multiplicative correction for a pair that is not an exact match under the

@@ -23,15 +23,12 @@ using skinspace::testing::run_cli;
 
 std::string quoted(const std::string& s) { return "'" + s + "'"; }
 
-// The measured example sets when the checkout has ../shared, else the hand-made case alone.
+// The hand-made case (3 spectra: full table grid, 400-700 nm with a gap, an out-of-gamut blue).
+// The measured example sets of ../shared are rendered by the slow test on the default table
+// (report_default_slowtest.cpp); here they would only add rendering time.
 std::string spectra_args(const skinspace::testing::TempDir& dir) {
-    const std::string hand = skinspace::testing::make_hand_case(*skinspace::testing::report_fixture().table, dir.file("hand.csv")).path;
-    std::string args = " --spectra " + quoted(hand);
-    for (const char* f : {"iset_vrhel_skin.csv", "iset_hyspex_faces_cheek.csv"}) {
-        const std::string p = skinspace::root_dir() + "/../shared/data/measured/" + f;
-        if (fs::exists(p)) args += " " + quoted(p);
-    }
-    return args;
+    return " --spectra " +
+           quoted(skinspace::testing::make_hand_case(*skinspace::testing::report_fixture().table, dir.file("hand.csv")).path);
 }
 
 TEST(ReportCli, EachKindWritesJsonAndHtmlWhoseImagesAllDecode) {
@@ -54,7 +51,7 @@ TEST(ReportCli, EachKindWritesJsonAndHtmlWhoseImagesAllDecode) {
         EXPECT_EQ(page.find("src=\"http"), std::string::npos) << "the page must not load anything from the network";
         size_t images = 0;
         for (size_t at = page.find("<img"); at != std::string::npos; at = page.find("<img", at + 1)) ++images;
-        EXPECT_GE(images, 3u) << kind;
+        EXPECT_GE(images, 2u) << kind;
         pages.push_back(html);
         image_counts.push_back(images);
     }

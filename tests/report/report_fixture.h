@@ -1,14 +1,17 @@
 #pragma once
 // The table of the report tests: the grid of tests/forward/maps_fixture.h (6/3/5/3/4 nodes,
-// 380-1000 nm at 20 nm, 8 PCA components) with 1500 walks, baked once per build and commit and
+// 380-1000 nm at 20 nm, 8 PCA components) with 1500 walks, baked once per build directory and
 // shared by every report test process (ctest runs each test in its own process; baking in each
-// would cost ~7 s apiece). Kept in <build>/tests/report_fixture/, named by the bake text's
-// checksum and the code version; a process bakes to a private name and renames, so concurrent
-// tests never see a half-written file. A file that fails to load is baked again.
-#include <cctype>
+// would cost ~7-20 s apiece). Kept in <build>/tests/report_fixture/, named by the bake text's
+// checksum and the table format version; the first process takes a lock (flock) and bakes, the
+// others wait and read it. A file that fails to load is baked again. The report tests check the
+// reports against the table they are given, so a fixture baked by older physics code is still
+// a valid input (delete the folder to refresh it).
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <fcntl.h>
+#include <sys/file.h>
 #include <unistd.h>
 
 #include "core/checksum.h"
@@ -31,11 +34,18 @@ inline const ReportFixture& report_fixture() {
         const std::string text = maps_bake_text(1500, 5);
         const fs::path dir = fs::path(SKINSPACE_CLI_PATH).parent_path() / "tests" / "report_fixture";
         fs::create_directories(dir);
-        std::string tag = std::to_string(fnv1a64(text.data(), text.size())) + "_" + version_string();
-        for (char& c : tag)
-            if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+        const std::string tag =
+            std::to_string(fnv1a64(text.data(), text.size())) + "_v" + std::to_string(kTableFormatVersion);
         ReportFixture r;
         r.path = (dir / ("maps_" + tag + ".h5")).string();
+        const int lock = ::open((r.path + ".lock").c_str(), O_CREAT | O_RDWR, 0644);
+        if (lock >= 0) ::flock(lock, LOCK_EX);  // released when the process exits or below
+        struct Unlock {
+            int fd;
+            ~Unlock() {
+                if (fd >= 0) ::close(fd);
+            }
+        } unlock{lock};
         if (fs::exists(r.path)) {
             try {
                 r.table = std::make_shared<const SkinTable>(read_table(r.path, TableReadOptions{false}));
