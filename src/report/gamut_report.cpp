@@ -8,6 +8,7 @@
 #include "color/color_matcher.h"
 #include "color/cielab.h"
 #include "inverse/knn_index.h"
+#include "report/spectral_metrics.h"
 
 namespace skinspace {
 namespace {
@@ -235,6 +236,9 @@ json gamut_report(const ReportTable& t, const std::vector<MeasuredSet>& sets, co
             ita[size_t(r)] = ita_deg(l);
             inside[size_t(r)] = occ.occupied(l);
         }
+        const std::vector<double> counts = ita_counts(ita);
+        std::vector<double> fraction(counts);
+        for (double& f : fraction) f /= double(std::max<size_t>(n, 1));
         size_t n_inside = 0, n_near = 0;
         std::vector<std::vector<double>> lab_rows;
         for (size_t r = 0; r < n; ++r) {
@@ -251,9 +255,14 @@ json gamut_report(const ReportTable& t, const std::vector<MeasuredSet>& sets, co
                                {"ita_deg", ita},
                                {"inside", inside},
                                {"nearest_de00", nearest},
+                               {"count_inside", n_inside},
+                               {"count_near", n_near},
                                {"coverage_inside", n ? double(n_inside) / double(n) : 0.0},
                                {"coverage_near", n ? double(n_near) / double(n) : 0.0},
-                               {"ita_counts", ita_counts(ita)},
+                               {"nearest_de00_median", quantile(nearest, 0.5)},
+                               {"nearest_de00_max", quantile(nearest, 1.0)},
+                               {"ita_counts", counts},
+                               {"ita_fraction", fraction},
                                {"notes", s.spectra.notes}});
     }
     return out;

@@ -38,8 +38,9 @@
 // JSON (one object, written by the CLI to report.json): "kind": "gamut", "table" {path, nodes,
 // samples, refine, voxel_de_ab, closing_voxels, volume_de_ab3, lab_min, lab_max,
 // density_lb / density_ab {x_edges, y_edges, counts[x][y]}, ita {edges, fraction}}, "sets"
-// [{label, path, count, names, lab[[L,a,b]], ita_deg, inside, nearest_de00, coverage_inside,
-// coverage_near, ita_counts, notes}], "settings". Every number a figure shows is in there.
+// [{label, path, count, names, lab[[L,a,b]], ita_deg, inside, nearest_de00, count_inside,
+// count_near, coverage_inside, coverage_near, nearest_de00_median, nearest_de00_max,
+// ita_counts, ita_fraction, notes}], "settings". Every number a figure shows is in there.
 //
 // Thread-safety: a free function (OpenMP inside). Throws what ColorMatcher throws.
 #include <vector>

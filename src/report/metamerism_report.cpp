@@ -17,9 +17,7 @@ namespace {
 
 using nlohmann::json;
 
-json stats(const std::vector<double>& v) {
-    return {{"median", quantile(v, 0.5)}, {"p95", quantile(v, 0.95)}, {"max", quantile(v, 1.0)}};
-}
+json stats(const std::vector<double>& v) { return distribution_summary(v); }
 
 json params_json(const SkinParams& p) {
     return json::array({p.melanin, p.eumelanin_ratio, p.blood, p.oxygenation, p.thickness_um});

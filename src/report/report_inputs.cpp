@@ -10,6 +10,7 @@
 #include "core/csv_table.h"
 #include "core/format.h"
 #include "inverse/maps_csv.h"
+#include "report/spectral_metrics.h"
 
 namespace skinspace {
 
@@ -85,6 +86,14 @@ RecoveredSet recover_spectra(const InverseMap& inverse, const MeasuredSpectra& m
         for (size_t i = 0; i < w; ++i) r.spectra(Eigen::Index(s), Eigen::Index(i)) = r.inverse[s].occlusion * spec[i];
     }
     return r;
+}
+
+nlohmann::json distribution_summary(const std::vector<double>& v) {
+    size_t n = 0;
+    for (double x : v) n += !std::isnan(x);
+    return {{"min", quantile(v, 0.0)},    {"p5", quantile(v, 0.05)}, {"q25", quantile(v, 0.25)},
+            {"median", quantile(v, 0.5)}, {"q75", quantile(v, 0.75)}, {"p95", quantile(v, 0.95)},
+            {"max", quantile(v, 1.0)},    {"n", n}};
 }
 
 std::vector<bool> measured_bands(const MeasuredSpectra& m, size_t s, double lo_nm, double hi_nm) {

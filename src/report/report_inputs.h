@@ -23,6 +23,7 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <nlohmann/json.hpp>
 
 #include "color/spectra_csv.h"
 #include "forward/forward_map.h"
@@ -63,6 +64,11 @@ struct RecoveredSet {
 };
 
 RecoveredSet recover_spectra(const InverseMap& inverse, const MeasuredSpectra& measured);
+
+// Summary of a distribution for the JSON (and the box plots, which draw these numbers rather
+// than computing their own): {min, p5, q25, median, q75, p95, max, n} by quantile()
+// (spectral_metrics.h); NaNs are skipped and not counted.
+nlohmann::json distribution_summary(const std::vector<double>& values);
 
 // The bands of `measured` spectrum s that were measured (not filled) and lie in [lo_nm, hi_nm].
 std::vector<bool> measured_bands(const MeasuredSpectra& measured, size_t s, double lo_nm, double hi_nm);

@@ -15,10 +15,7 @@ json params_json(const SkinParams& p) {
     return json::array({p.melanin, p.eumelanin_ratio, p.blood, p.oxygenation, p.thickness_um});
 }
 
-json stats(const std::vector<double>& v) {
-    return {{"median", quantile(v, 0.5)}, {"p95", quantile(v, 0.95)}, {"max", quantile(v, 1.0)},
-            {"min", quantile(v, 0.0)}};
-}
+json stats(const std::vector<double>& v) { return distribution_summary(v); }
 
 json metrics_columns(const std::vector<SpectralMetrics>& m) {
     std::vector<double> rms, gfc, angle;

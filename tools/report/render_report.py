@@ -41,6 +41,20 @@ def arr(values):
     return np.array([np.nan if v is None else v for v in values], dtype=float)
 
 
+def box(summary, raw, label=""):
+    """matplotlib bxp() stats from a JSON distribution summary (no statistics computed here):
+    box q25-q75, line median, whiskers p5-p95, points = values beyond the whiskers."""
+    def val(k):
+        v = summary.get(k)
+        return np.nan if v is None else float(v)
+    lo, hi = val("p5"), val("p95")
+    raw = arr(raw)
+    fliers = raw[np.isfinite(raw) & ((raw < lo) | (raw > hi))]
+    return dict(label=label, med=val("median"), q1=val("q25"), q3=val("q75"), whislo=lo, whishi=hi, fliers=fliers)
+
+BOX_NOTE = "Boxes: 25th-75th percentile, line: median, whiskers: 5th-95th percentile, dots: beyond."
+
+
 def figure_html(fig, caption):
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=100, bbox_inches="tight")
@@ -101,9 +115,9 @@ def render_gamut(r):
     if sets:
         rows = []
         for s in sets:
-            near = arr(s["nearest_de00"])
             rows.append([s["label"], s["count"], f"{100 * s['coverage_inside']:.1f} %",
-                         f"{100 * s['coverage_near']:.1f} %", num(np.nanmedian(near)), num(np.nanmax(near))])
+                         f"{100 * s['coverage_near']:.1f} %", num(s["nearest_de00_median"]),
+                         num(s["nearest_de00_max"])])
         body.append("<h2>Coverage</h2>")
         body.append(table_html(["measured set", "spectra", "inside table gamut",
                                 f"within dE00 {num(r['settings']['near_de00'])} of a table colour",
@@ -117,10 +131,10 @@ def render_gamut(r):
         c = set_color(i)
         for ax, (xi, yi) in ((axes[0], (1, 2)), (axes[1], (2, 0))):
             ax.scatter(lab[inside, xi], lab[inside, yi], s=18, color=c, edgecolor="k", linewidth=0.3,
-                       label=f"{s['label']} inside ({inside.sum()})")
+                       label=f"{s['label']} inside ({s['count_inside']})")
             if (~inside).any():
                 ax.scatter(lab[~inside, xi], lab[~inside, yi], s=22, facecolor="none", edgecolor=c,
-                           linewidth=1.0, label=f"{s['label']} outside ({(~inside).sum()})")
+                           linewidth=1.0, label=f"{s['label']} outside ({s['count'] - s['count_inside']})")
     axes[0].set_title("a*-b* plane")
     axes[1].set_title("L*-b* plane")
     cb = fig.colorbar(filled, ax=axes, shrink=0.85, pad=0.02)
@@ -136,7 +150,6 @@ def render_gamut(r):
 
     fig, ax = plt.subplots(figsize=(11, 4.2))
     edges = np.array(t["ita"]["edges"])
-    centers = 0.5 * (edges[1:] + edges[:-1])
     width = edges[1] - edges[0]
     for k, cat in enumerate(r["ita_categories"]):
         ax.axvspan(cat["min_deg"], cat["max_deg"], color="0.93" if k % 2 == 0 else "0.86", zorder=0)
@@ -146,16 +159,14 @@ def render_gamut(r):
             label="table colours", linewidth=1.5)
     n = max(len(sets), 1)
     for i, s in enumerate(sets):
-        counts = np.array(s["ita_counts"], dtype=float)
-        frac = counts / max(counts.sum(), 1)
-        ax.bar(edges[:-1] + width * (i + 0.5) / n - 0 * width, frac, width=width / n, align="center",
+        frac = np.array(s["ita_fraction"], dtype=float)
+        ax.bar(edges[:-1] + width * (i + 0.5) / n, frac, width=width / n, align="center",
                color=set_color(i), alpha=0.8, label=f"{s['label']} ({s['count']})")
     ax.set_xlim(-90, 90)
     ax.set_xlabel("ITA (degrees) = atan2(L* - 50, b*)")
     ax.set_ylabel("share of colours per 5-degree bin")
     ax.legend(fontsize=8, loc="upper left")
     ax.grid(alpha=0.3, axis="y")
-    del centers
     body.append(figure_html(fig, "Individual typology angle: table colours vs measured sets, with the "
                                  "Del Bino & Bernerd (2013) skin categories."))
     if sets:
@@ -210,12 +221,11 @@ def render_similarity(r):
             data, positions, colors, alphas = [], [], [], []
             for i, s in enumerate(sets):
                 for j, which in enumerate(("closest", "recovered")):
-                    v = arr(s[which][rng][key])
-                    data.append(v[np.isfinite(v)])
+                    data.append(box(s["summary"][which][rng][key], s[which][rng][key]))
                     positions.append(3 * i + j)
                     colors.append(set_color(i))
                     alphas.append(0.35 if j == 0 else 0.85)
-            bp = ax.boxplot(data, positions=positions, patch_artist=True, widths=0.7, showfliers=True)
+            bp = ax.bxp(data, positions=positions, patch_artist=True, widths=0.7, showfliers=True)
             for patch, c, a in zip(bp["boxes"], colors, alphas):
                 patch.set_facecolor(c)
                 patch.set_alpha(a)
@@ -231,7 +241,7 @@ def render_similarity(r):
     fig.suptitle("Distributions over each set's spectra (top: 380-780 nm, bottom: measured range up to 1000 nm)")
     fig.tight_layout(rect=(0, 0.04, 1, 1))
     body.append(figure_html(fig, "RMS, goodness-of-fit coefficient and spectral angle of the closest and the "
-                                 "recovered table spectra."))
+                                 f"recovered table spectra. {BOX_NOTE}"))
     wl = np.array(r["table"]["wavelength_nm"], dtype=float)
     for i, s in enumerate(sets):
         worst = s["worst"]
@@ -261,8 +271,10 @@ def render_similarity(r):
             axes[k // ncol, k % ncol].axis("off")
         fig.tight_layout()
         body.append(f"<h2>Worst cases: {esc(s['label'])}</h2>")
+        lo, hi = s["measured_range_nm"]
         body.append(figure_html(fig, f"{s['label']}: the {len(worst)} spectra with the largest recovered RMS "
-                                     "(full range); grey band = beyond 780 nm (no effect on colour)."))
+                                     f"(full range). Only the measured bands ({lo:g}-{hi:g} nm) are compared; "
+                                     "grey band = beyond 780 nm (no effect on colour)."))
     body.append(notes_html(sets))
     return "Spectral similarity report", body
 
@@ -327,14 +339,12 @@ def render_metamerism(r):
                                 "M_t max"], rows))
         fig, axes = plt.subplots(1, 2, figsize=(14, 4.6))
         names = [ref] + tests
-        d = [arr(s["de00"][n]) for n in names]
-        axes[0].boxplot([x[np.isfinite(x)] for x in d], labels=names, patch_artist=True,
-                        boxprops=dict(facecolor=set_color(i), alpha=0.5))
+        axes[0].bxp([box(s["summary"][n]["de00"], s["de00"][n], n) for n in names], patch_artist=True,
+                    boxprops=dict(facecolor=set_color(i), alpha=0.5))
         axes[0].set_ylabel("dE00, measured vs recovered")
         axes[0].set_title(f"plain difference under each illuminant ({ref}: the inverse's residual)", fontsize=10)
-        m = [arr(s["index"][n]) for n in tests]
-        axes[1].boxplot([x[np.isfinite(x)] for x in m], labels=tests, patch_artist=True,
-                        boxprops=dict(facecolor=set_color(i), alpha=0.8))
+        axes[1].bxp([box(s["summary"][n]["index"], s["index"][n], n) for n in tests], patch_artist=True,
+                    boxprops=dict(facecolor=set_color(i), alpha=0.8))
         axes[1].set_ylabel("metamerism index M_t (dE00)")
         axes[1].set_title(f"after correcting the {ref} mismatch", fontsize=10)
         for ax in axes:
@@ -342,7 +352,7 @@ def render_metamerism(r):
             ax.grid(alpha=0.3, axis="y")
             ax.set_ylim(bottom=0)
         fig.tight_layout()
-        body.append(figure_html(fig, f"{s['label']}: distribution over the set's spectra, per illuminant."))
+        body.append(figure_html(fig, f"{s['label']}: distribution over the set's spectra, per illuminant. {BOX_NOTE}"))
 
     body.append(f"<h2>Table pairs that match under {esc(ref)}</h2>")
     body.append(f"<p>{pairs['count']} pairs of table nodes within dE00 {num(pairs['match_de00'])} under {esc(ref)} "
@@ -377,9 +387,9 @@ def render_metamerism(r):
     body.append(pairs_html(r, pairs["top"], "Pairs that separate most, over the whole table"))
     lo, hi = pairs.get("typical_min"), pairs.get("typical_max")
     if lo and hi:
-        box = ", ".join(f"{n} {a:g}-{b:g}" for n, a, b in zip(PARAM_NAMES, lo, hi))
+        box_text = ", ".join(f"{n} {a:g}-{b:g}" for n, a, b in zip(PARAM_NAMES, lo, hi))
         body.append(pairs_html(r, pairs.get("top_typical", []),
-                               f"Pairs that separate most, both tones in typical skin ({box})"))
+                               f"Pairs that separate most, both tones in typical skin ({box_text})"))
     body.append(notes_html(sets))
     return "Illuminant metamerism report", body
 
