@@ -79,9 +79,11 @@ skinspace_stage(forward DEPS skinspace_table)
 skinspace_stage(inverse DEPS skinspace_forward)
 target_link_libraries(skinspace_inverse PUBLIC lz4)
 skinspace_stage(image DEPS skinspace_inverse PkgConfig::OPENEXR PkgConfig::OIIO OpenMP::OpenMP_CXX)
+find_package(nlohmann_json 3 REQUIRED)
+skinspace_stage(report DEPS skinspace_inverse nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX)
 
 add_library(skinspace INTERFACE)
-target_link_libraries(skinspace INTERFACE skinspace_image)
+target_link_libraries(skinspace INTERFACE skinspace_image skinspace_report)
 
 file(GLOB cli_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tools/skinspace/*.cpp)
 add_executable(skinspace_cli ${cli_srcs})
