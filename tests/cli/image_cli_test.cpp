@@ -130,6 +130,19 @@ TEST_F(ImageCli, InvertReconstructEditWriteLayeredExrsThatOpenExrToolsRead) {
     EXPECT_EQ(LayeredExrReader(m_dir.file("png_maps.exr")).attribute(kAttrSourceSpace), "sRGB - Texture");
 }
 
+TEST_F(ImageCli, ReportTakesTheSpectraOfAMapsFile) {
+    const std::string in = m_dir.file("face.exr"), maps = m_dir.file("face_maps.exr");
+    write_rgb_exr(in, 30, 20);
+    ASSERT_EQ(cli("invert " + q(in) + " -o " + q(maps) + " -q").exit_code, 0);
+    auto r = cli("report gamut --maps " + q(maps) + " -o " + q(m_dir.file("g.html")));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE(r.err.find("600 spectra from the maps"), std::string::npos) << r.err;
+    EXPECT_NE(testing::slurp(m_dir.file("g.json")).find("face_maps (maps)"), std::string::npos);
+    // Not a maps file: a clear error before any work.
+    expect_clean_failure("report gamut --maps " + q(in) + " -o " + q(m_dir.file("h.html")), m_dir.file("h.html"),
+                         "not a skinspace maps file");
+}
+
 TEST_F(ImageCli, BadPixelsAreFlaggedAndTheRunSucceeds) {
     const std::string in = m_dir.file("bad.exr"), maps = m_dir.file("maps.exr");
     write_rgb_exr(in, 8, 4, true);

@@ -2,6 +2,7 @@
 // (src/report), write every number to report.json, draw the HTML with matplotlib.
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -9,6 +10,8 @@
 
 #include "commands.h"
 #include "core/atomic_file.h"
+#include "image/exr_layers.h"
+#include "image/maps_spectra.h"
 #include "report/gamut_report.h"
 #include "report/html_render.h"
 #include "report/metamerism_report.h"
@@ -19,7 +22,7 @@ namespace {
 
 struct ReportOptions {
     std::string kind, table, output;
-    std::vector<std::string> spectra;
+    std::vector<std::string> spectra, maps;
 };
 
 constexpr const char* k_description = R"(Reports on the skin space against measured spectra.
@@ -39,13 +42,15 @@ Spectra: CSV, first column wavelength_nm, one column per spectrum (reflectance 0
 grid, empty cell = not measured (see `skinspace color --help` for the filling rule).
 Output: -o report.html (self-contained, figures embedded, opens offline) and report.json
 beside it with every number shown. Figures need python3 with matplotlib (Debian:
-python3-matplotlib); SKINSPACE_PYTHON picks the interpreter. Not available yet: --maps
-(parameter maps of an EXR face; needs the image stage).)";
+python3-matplotlib); SKINSPACE_PYTHON picks the interpreter. --maps adds the spectra of a maps
+EXR (from `skinspace invert IMAGE`) as one more set: up to 2000 in-gamut pixels on a grid,
+o * R(params) through the forward map.)";
 
 void run(const ReportOptions& o) {
     const auto t0 = std::chrono::steady_clock::now();
-    if (o.kind == "similarity" && o.spectra.empty())
-        throw std::invalid_argument("report similarity needs measured spectra: --spectra A.csv [B.csv ...]");
+    if (o.kind == "similarity" && o.spectra.empty() && o.maps.empty())
+        throw std::invalid_argument("report similarity needs measured spectra: --spectra A.csv [B.csv ...] (or --maps M.exr)");
+    for (const std::string& m : o.maps) LayeredExrReader probe(m);  // a bad maps file fails early
     // Everything that can fail cheaply is checked before the table is loaded.
     const std::string python = find_plot_python();
     std::vector<MeasuredSet> sets;
@@ -53,6 +58,16 @@ void run(const ReportOptions& o) {
     for (const MeasuredSet& s : sets)
         for (const std::string& note : s.spectra.notes) std::fprintf(stderr, "note: %s\n", note.c_str());
     const ReportTable table = load_report_table(o.table);
+    for (const std::string& m : o.maps) {
+        MeasuredSet set;
+        set.spectra = spectra_from_maps(*table.forward, m);
+        set.label = std::filesystem::path(m).stem().string() + " (maps)";
+        set.measured_min_nm = set.spectra.wavelength_nm.front();
+        set.measured_max_nm = set.spectra.wavelength_nm.back();
+        for (const std::string& note : set.spectra.notes) std::fprintf(stderr, "note: %s\n", note.c_str());
+        set.spectra.notes.clear();  // nothing was filled (the report lists filled spectra from the notes)
+        sets.push_back(std::move(set));
+    }
     std::unique_ptr<InverseMap> inverse;
     if (!sets.empty() && o.kind != "gamut") inverse = std::make_unique<InverseMap>(table.forward);
     nlohmann::json j;
@@ -80,6 +95,7 @@ void add_report_command(CLI::App& app) {
         ->check(CLI::IsMember({"gamut", "similarity", "metamerism"}));
     sub->add_option("--table", o->table, "table file (default lut/default.h5)");
     sub->add_option("--spectra", o->spectra, "measured spectra CSV files, one set each");
+    sub->add_option("--maps", o->maps, "maps EXR files (skinspace invert IMAGE): their spectra as one more set each");
     sub->add_option("-o,--output", o->output, "output HTML; the JSON goes beside it (.json)")->required();
     sub->callback([o] { run(*o); });
 }
