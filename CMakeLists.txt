@@ -14,6 +14,8 @@ endif()
 
 option(SKINSPACE_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(SKINSPACE_BUILD_BENCH "Build the Google Benchmark tools" ON)
+option(SKINSPACE_MPI "Distribute `skinspace bake` over MPI ranks (OpenMPI, libopenmpi-dev)" OFF)
+option(SKINSPACE_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; see tools/fuzz.sh)" OFF)
 
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OCIO REQUIRED IMPORTED_TARGET OpenColorIO)
@@ -67,6 +69,12 @@ skinspace_stage(table DEPS skinspace_physics skinspace_color skinspace_mc
 target_include_directories(skinspace_table PUBLIC ${HDF5_INCLUDE_DIRS})
 # Single-threaded Eigen in the table stage: bitwise results independent of thread count.
 target_compile_definitions(skinspace_table PRIVATE EIGEN_DONT_PARALLELIZE)
+if(SKINSPACE_MPI)
+  # The C API only (src/table/mpi_bake.cpp); MPI_Init runs only under mpirun / srun.
+  find_package(MPI REQUIRED COMPONENTS CXX)
+  target_link_libraries(skinspace_table PUBLIC MPI::MPI_CXX)
+  target_compile_definitions(skinspace_table PUBLIC SKINSPACE_HAVE_MPI=1)
+endif()
 skinspace_stage(forward DEPS skinspace_table)
 skinspace_stage(inverse DEPS skinspace_forward)
 target_link_libraries(skinspace_inverse PUBLIC lz4)
@@ -87,4 +95,8 @@ endif()
 if(SKINSPACE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+# Fuzz targets (SKINSPACE_FUZZ) or, in a normal build with tests, their corpus replays.
+if(SKINSPACE_FUZZ OR SKINSPACE_BUILD_TESTS)
+  add_subdirectory(tests/fuzz)
 endif()

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Sets up skinspace on a Debian 12 machine: installs the build dependencies with apt-get
-# (only what is missing, so a second run is quick), then configures and builds (Release).
+# (only what is missing, so a second run is quick), then configures and builds (Release, with
+# MPI: SKINSPACE_MPI=ON).
 #
 #   bash tools/setup.sh            install + build into ./build
 #   bash tools/setup.sh --test     ... then run the fast test suite (ctest -LE slow)
@@ -15,6 +16,7 @@ packages=(
   libeigen3-dev libopencolorio-dev opencolorio-tools libhdf5-dev
   libgtest-dev libbenchmark-dev libcli11-dev libtomlplusplus-dev libomp-dev
   liblz4-dev libflann-dev libopenexr-dev
+  libopenmpi-dev openmpi-bin
 )
 missing=()
 for p in "${packages[@]}"; do
@@ -30,7 +32,8 @@ fi
 
 build_dir=${BUILD_DIR:-build}
 jobs=${JOBS:-$(nproc)}
-cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release >&2
+# MPI is built in (mpirun -np N skinspace bake ...); a run without mpirun never starts MPI.
+cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release -DSKINSPACE_MPI=ON >&2
 cmake --build "$build_dir" -j "$jobs" >&2
 
 case "${1:-}" in

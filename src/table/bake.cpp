@@ -247,7 +247,7 @@ SkinTable finalize_table(const BakeConfig& c, const std::vector<WavelengthRecord
     return t;
 }
 
-BakeSummary run_bake(const BakeConfig& c, const BakeOptions& o) {
+std::vector<WavelengthRecord> bake_shard_records(const BakeConfig& c, const BakeOptions& o, BakeSummary& s) {
     if (o.output.empty()) throw std::invalid_argument("bake: no output path (-o)");
     if (o.shard_count < 1 || o.shard_index < 0 || o.shard_index >= o.shard_count)
         throw std::invalid_argument("bake: shard " + std::to_string(o.shard_index) + "/" +
@@ -256,7 +256,6 @@ BakeSummary run_bake(const BakeConfig& c, const BakeOptions& o) {
     check_wavelengths(c, optics);
     check_writable(o.output);
 
-    auto t0 = std::chrono::steady_clock::now();
     std::string ckpt_dir = o.output + ".ckpt";
     fs::create_directories(ckpt_dir);
     size_t W = c.wavelengths_nm.size(), N = c.grid.node_count();
@@ -264,31 +263,40 @@ BakeSummary run_bake(const BakeConfig& c, const BakeOptions& o) {
     for (size_t w = 0; w < W; ++w)
         if (int(w % size_t(o.shard_count)) == o.shard_index) mine.push_back(w);
 
-    BakeSummary s;
-    std::vector<WavelengthRecord> recs(W);
+    std::vector<WavelengthRecord> recs(mine.size());
     Progress progress("bake", long(mine.size()), "wavelengths", o.progress);
-    for (size_t w : mine) {
+    for (size_t i = 0; i < mine.size(); ++i) {
+        size_t w = mine[i];
         std::string ck = ckpt_dir + "/w" + std::to_string(w) + ".bin";
-        if (read_checkpoint(ck, c.identity_hash(), N, recs[w])) {
+        if (read_checkpoint(ck, c.identity_hash(), N, recs[i])) {
             ++s.wavelengths_resumed;
         } else {
-            recs[w] = bake_wavelength(c, w);
-            write_checkpoint(ck, recs[w]);
+            recs[i] = bake_wavelength(c, w);
+            write_checkpoint(ck, recs[i]);
             ++s.wavelengths_computed;
         }
-        s.scatter_events += recs[w].scatter_events;
+        s.scatter_events += recs[i].scatter_events;
         progress.advance();
     }
     progress.finish();
+    return recs;
+}
+
+void write_baked_table(const BakeConfig& c, const BakeOptions& o, const std::vector<WavelengthRecord>& recs) {
+    write_table(finalize_table(c, recs), o.output);
+    if (!o.keep_checkpoints) fs::remove_all(o.output + ".ckpt");
+}
+
+BakeSummary run_bake(const BakeConfig& c, const BakeOptions& o) {
+    auto t0 = std::chrono::steady_clock::now();
+    BakeSummary s;
+    std::vector<WavelengthRecord> recs = bake_shard_records(c, o, s);
     if (o.shard_count == 1) {
-        SkinTable t = finalize_table(c, recs);
-        write_table(t, o.output);
+        write_baked_table(c, o, recs);
     } else {
-        std::vector<WavelengthRecord> part;
-        for (size_t w : mine) part.push_back(std::move(recs[w]));
-        write_file_atomically(o.output, shard_file_text(c, part, o.shard_index, o.shard_count));
+        write_file_atomically(o.output, shard_file_text(c, recs, o.shard_index, o.shard_count));
+        if (!o.keep_checkpoints) fs::remove_all(o.output + ".ckpt");
     }
-    if (!o.keep_checkpoints) fs::remove_all(ckpt_dir);
     s.wall_time_s = seconds_since(t0);
     return s;
 }

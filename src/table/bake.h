@@ -41,6 +41,18 @@ struct BakeSummary {
 
 BakeSummary run_bake(const BakeConfig& config, const BakeOptions& options);
 
+// The Monte Carlo part of run_bake, shared with the MPI bake (mpi_bake.h): validates the
+// options and the output folder, then bakes (or reads back from OUTPUT.ckpt/) the wavelengths
+// with index % shard_count == shard_index. Returns them in index order and adds to *summary
+// (wavelengths computed / resumed, scatter events). Writes only checkpoints, never `output`.
+std::vector<WavelengthRecord> bake_shard_records(const BakeConfig& config, const BakeOptions& options,
+                                                 BakeSummary& summary);
+
+// The last step of a whole (unsharded) bake: finalize_table(records), written atomically to
+// `options.output`, then OUTPUT.ckpt/ removed unless options.keep_checkpoints.
+void write_baked_table(const BakeConfig& config, const BakeOptions& options,
+                       const std::vector<WavelengthRecord>& records);
+
 // Computes one wavelength's record (no I/O). Exposed for tests and benchmarks.
 WavelengthRecord bake_wavelength(const BakeConfig& config, size_t wavelength_index);
 

@@ -1,9 +1,10 @@
-// skinspace bake: Monte Carlo -> table (resumable, shardable).
+// skinspace bake: Monte Carlo -> table (resumable, shardable, MPI under mpirun/srun).
 #include <cstdio>
 
 #include "commands.h"
 #include "core/paths.h"
 #include "table/bake.h"
+#include "table/mpi_bake.h"
 
 namespace skinspace::cli {
 
@@ -14,7 +15,9 @@ void add_bake_command(CLI::App& app) {
         "errors, XYZ / linear sRGB / CIELAB per grid node, provenance, checksums (HDF5).\n"
         "Resumable: rerun the same command after an interruption; finished wavelengths are "
         "kept in OUTPUT.ckpt/. With --shard i/N only every N-th wavelength is baked into a "
-        "shard file; `skinspace merge` joins the N shard files into the table.");
+        "shard file; `skinspace merge` joins the N shard files into the table. Under "
+        "`mpirun -np R` (or srun) of a build with -DSKINSPACE_MPI=ON the ranks share the "
+        "wavelengths and rank 0 writes the table, identical to a single-process bake.");
     struct Opts {
         std::string config, output, shard;
         bool quiet = false, keep = false;
@@ -40,7 +43,15 @@ void add_bake_command(CLI::App& app) {
             b.shard_index = i;
             b.shard_count = n;
         }
-        BakeSummary s = run_bake(c, b);
+        BakeSummary s;
+        if (launched_by_mpi()) {
+            MpiBakeSummary m = run_bake_mpi(c, b);
+            if (m.rank != 0) return;  // rank 0 reports for all
+            s = m.totals;
+            if (!o->quiet) std::fprintf(stderr, "bake: %d MPI ranks\n", m.ranks);
+        } else {
+            s = run_bake(c, b);
+        }
         if (!o->quiet)
             std::fprintf(stderr, "bake: wrote %s (%zu wavelengths computed, %zu resumed, %.1f s, %.3g scattering events)\n",
                          o->output.c_str(), s.wavelengths_computed, s.wavelengths_resumed, s.wall_time_s,
