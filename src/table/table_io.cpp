@@ -1,12 +1,16 @@
 #include "table/table_io.h"
 
 #include <H5Cpp.h>
+#include <cerrno>
 #include <cmath>
+#include <cstdio>
+#include <cstring>
 #include <mutex>
 #include <stdexcept>
 
 #include "core/atomic_file.h"
 #include "core/checksum.h"
+#include "core/format.h"
 
 namespace skinspace {
 namespace {
@@ -69,6 +73,9 @@ void write_dataset(H5::Group& g, const std::string& name, const std::vector<T>& 
     H5::DataSet ds = g.createDataSet(name, h5type<T>(), space, plist);
     if (!data.empty()) ds.write(data.data(), h5type<T>());
     put_string_attr(ds, "fnv1a64", hex64(fnv1a64(data.data(), data.size() * sizeof(T))));
+    // Closing writes the chunk cache; the destructor would only print a failure (full disk)
+    // and carry on, so close here, where a failure throws.
+    ds.close();
 }
 
 template <class T>
@@ -82,10 +89,10 @@ std::vector<T> read_dataset(const H5::Group& g, const std::string& name, size_t 
     }
     H5::DataSpace space = ds.getSpace();
     hssize_t n = space.getSimpleExtentNpoints();
+    std::vector<T> v;
     if (size_t(n) != expect)
         throw std::runtime_error(path + ": dataset '" + name + "' has " + std::to_string(n) +
                                  " values, the grid needs " + std::to_string(expect));
-    std::vector<T> v(expect);
     try {
         // A corrupted layout message can claim less raw storage than the shape needs, and
         // HDF5 1.10 then copies past its own buffer (found by ASan on bit-flipped tables).
@@ -97,10 +104,22 @@ std::vector<T> read_dataset(const H5::Group& g, const std::string& name, size_t 
                                      std::to_string(ds.getStorageSize()) + " bytes, its shape needs " +
                                      std::to_string(expect * sizeof(T)) +
                                      ": the file is damaged; re-bake or restore it");
+        // A chunked dataset can claim any shape with almost no chunks stored (the rest read
+        // as fill values), and the grid it must match is itself read from the file: a 30 KB
+        // file made read_table allocate gigabytes (tests/fuzz table_loader). deflate never
+        // compresses more than 1032:1, so a real table stores at least 1/1032 of its bytes.
+        constexpr hsize_t kMaxDeflateRatio = 1032;
+        if (layout == H5D_CHUNKED && expect &&
+            ds.getStorageSize() * kMaxDeflateRatio < hsize_t(expect * sizeof(T)))
+            throw std::runtime_error(path + ": dataset '" + name + "' stores " +
+                                     std::to_string(ds.getStorageSize()) + " bytes, too few for the " +
+                                     std::to_string(expect * sizeof(T)) +
+                                     " its shape needs even compressed: the file is damaged; re-bake or restore it");
         if (ds.getDataType().getSize() != sizeof(T))
             throw std::runtime_error(path + ": dataset '" + name + "' has elements of " +
                                      std::to_string(ds.getDataType().getSize()) + " bytes, expected " +
                                      std::to_string(sizeof(T)) + ": the file is damaged or not a skinspace table");
+        v.resize(expect);
         if (expect) ds.read(v.data(), h5type<T>());
     } catch (const H5::Exception& e) {
         throw std::runtime_error(path + ": dataset '" + name + "' cannot be read (" +
@@ -124,8 +143,7 @@ std::string attributes_digest_text(const SkinTable& t) {
            std::to_string(p.pca_rms_error) + '\x1f' + std::to_string(p.pca_max_abs_error);
 }
 
-void write_h5(const SkinTable& t, const std::string& path) {
-    H5::H5File f(path, H5F_ACC_TRUNC);
+void write_h5_contents(H5::H5File& f, const SkinTable& t) {
     H5::Group root = f.openGroup("/");
     put_string_attr(root, "format", "skinspace-table");
     put_num_attr<double>(root, "format_version", kTableFormatVersion);
@@ -176,6 +194,26 @@ void write_h5(const SkinTable& t, const std::string& path) {
     write_dataset(color, "lab", t.lab, {hsize_t(N), 3}, true);
 }
 
+// The whole HDF5 file as bytes, built in memory (core driver, no backing file). The disk is
+// then written by write_table with plain stdio: HDF5 1.10 on a full disk defers the failure to
+// H5Fclose, which the C++ destructor only prints, leaving a truncated table renamed into
+// place; and the still-open file then crashes the library's atexit cleanup (both found by
+// tests/table/full_disk_test.cpp and tests/cli/full_disk_cli_test.cpp).
+std::string h5_image(const SkinTable& t) {
+    H5::FileAccPropList fapl;
+    fapl.setCore(size_t(1) << 20, false);  // grow in 1 MiB steps; never touches the disk
+    H5::H5File f("skinspace-table-image", H5F_ACC_TRUNC, H5::FileCreatPropList::DEFAULT, fapl);
+    write_h5_contents(f, t);  // its groups are closed on return
+    f.flush(H5F_SCOPE_GLOBAL);
+    ssize_t n = H5Fget_file_image(f.getId(), nullptr, 0);
+    if (n <= 0) throw H5::FileIException("H5Fget_file_image", "cannot size the file image");
+    std::string image(size_t(n), '\0');
+    if (H5Fget_file_image(f.getId(), image.data(), image.size()) != n)
+        throw H5::FileIException("H5Fget_file_image", "cannot copy the file image");
+    f.close();
+    return image;
+}
+
 SkinTable read_h5(const std::string& path, const TableReadOptions& opt) {
     H5::H5File f;
     try {
@@ -192,7 +230,7 @@ SkinTable read_h5(const std::string& path, const TableReadOptions& opt) {
     }
     double version = get_double_attr(root, "format_version");
     if (version != kTableFormatVersion)
-        throw std::runtime_error(path + ": table format version " + std::to_string(int(version)) +
+        throw std::runtime_error(path + ": table format version " + format_number(version) +
                                  ", this skinspace reads version " + std::to_string(kTableFormatVersion) +
                                  "; re-bake the table with this version");
     TableProvenance& p = t.provenance;
@@ -232,6 +270,10 @@ SkinTable read_h5(const std::string& path, const TableReadOptions& opt) {
     size_t W = size_t(wl.getSpace().getSimpleExtentNpoints());
     t.wavelengths_nm = read_dataset<double>(root, "wavelengths_nm", W, path);
     size_t N = t.nodes();
+    if (size_t(t.pca_components) > W)  // also catches a stored count past INT_MAX (negative)
+        throw std::runtime_error(path + ": attribute pca_components = " + std::to_string(t.pca_components) +
+                                 " exceeds the " + std::to_string(W) +
+                                 " wavelengths: the file is damaged or not a skinspace table");
     H5::Group spectra = f.openGroup("/spectra");
     if (t.pca_components > 0) {
         size_t C = size_t(t.pca_components);
@@ -271,13 +313,25 @@ float decode_stderr(uint8_t code) {
 void write_table(const SkinTable& table, const std::string& path) {
     std::lock_guard<std::mutex> lock(g_hdf5_mutex);
     H5::Exception::dontPrint();
+    std::string image;
+    try {
+        image = h5_image(table);
+    } catch (const H5::Exception& e) {
+        throw std::runtime_error("cannot write table '" + path + "': HDF5: " + e.getDetailMsg());
+    }
     write_atomically(path, [&](const std::string& tmp) {
-        try {
-            write_h5(table, tmp);
-        } catch (const H5::Exception& e) {
-            throw std::runtime_error("cannot write table '" + path + "': " + e.getDetailMsg() +
-                                     " (is the directory writable, is the disk full?)");
-        }
+        FILE* f = std::fopen(tmp.c_str(), "wb");
+        if (!f)
+            throw std::runtime_error("cannot write table '" + path + "': " + std::strerror(errno) +
+                                     " (is the directory writable?)");
+        size_t n = std::fwrite(image.data(), 1, image.size(), f);
+        int err = errno;
+        bool closed = std::fclose(f) == 0;
+        if (!closed && n == image.size()) err = errno;
+        if (n != image.size() || !closed)
+            throw std::runtime_error("cannot write table '" + path + "': " + std::strerror(err) + " after " +
+                                     std::to_string(n) + " of " + std::to_string(image.size()) +
+                                     " bytes (is the disk full? free space or choose another -o)");
     });
 }
 
