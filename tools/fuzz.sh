@@ -13,7 +13,8 @@
 # CTest FuzzReplay.TARGET replays it in every normal build).
 # FUZZ_BUILD_DIR overrides build-fuzz; JOBS the parallel build jobs (default: nproc);
 # FUZZ_ARGS extra libFuzzer flags (e.g. "-fork=1 -ignore_crashes=1" to keep going after a
-# crash in a library we cannot fix, see tests/fuzz/README.md).
+# crash in a library we cannot fix, see tests/fuzz/README.md); FUZZ_SEEDS_ONLY=1 starts from
+# seeds/ alone (not regressions/).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build_dir=${FUZZ_BUILD_DIR:-build-fuzz}
@@ -40,7 +41,7 @@ run() {
   local corpus=$build_dir/corpus/$t artifacts=$build_dir/artifacts/$t/ log=$build_dir/logs/$t.log
   mkdir -p "$corpus" "$artifacts" "$(dirname "$log")"
   local dirs=(tests/fuzz/$t/seeds)
-  [ -d tests/fuzz/$t/regressions ] && dirs+=(tests/fuzz/$t/regressions)
+  [ -d tests/fuzz/$t/regressions ] && [ -z "${FUZZ_SEEDS_ONLY:-}" ] && dirs+=(tests/fuzz/$t/regressions)
   echo "fuzz: $t for ${secs}s, log $log" >&2
   # Leak detection off: HDF5 and OCIO keep process-lifetime allocations (as tools/sanitize.sh).
   # -rss_limit_mb / -malloc_limit_mb: an input that makes the parser allocate gigabytes is a bug.

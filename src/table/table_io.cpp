@@ -194,24 +194,21 @@ void write_h5_contents(H5::H5File& f, const SkinTable& t) {
     write_dataset(color, "lab", t.lab, {hsize_t(N), 3}, true);
 }
 
-// The whole HDF5 file as bytes, built in memory (core driver, no backing file). The disk is
-// then written by write_table with plain stdio: HDF5 1.10 on a full disk defers the failure to
-// H5Fclose, which the C++ destructor only prints, leaving a truncated table renamed into
-// place; and the still-open file then crashes the library's atexit cleanup (both found by
-// tests/table/full_disk_test.cpp and tests/cli/full_disk_cli_test.cpp).
-std::string h5_image(const SkinTable& t) {
+// Writes the table to `path` in HDF5's 1.8 file format (superblock v2, object headers v2;
+// read by HDF5 >= 1.8, h5py, MATLAB), whose metadata blocks all carry checksums: libhdf5 then
+// refuses a damaged header before decoding it (the 1.6-era default format has none, and
+// libhdf5 1.10.8 decodes a damaged attribute name past its buffer: tests/fuzz/README.md).
+// The file is built in memory (core driver) and written to disk in one piece at close:
+// with the default driver a full disk failed only inside H5Fclose, which H5File's destructor
+// merely prints, leaving a truncated table renamed into place, and the half-closed file then
+// crashed libhdf5's atexit cleanup (tests/table/full_disk_test.cpp, full_disk_cli_test.cpp).
+void write_h5(const SkinTable& t, const std::string& path) {
     H5::FileAccPropList fapl;
-    fapl.setCore(size_t(1) << 20, false);  // grow in 1 MiB steps; never touches the disk
-    H5::H5File f("skinspace-table-image", H5F_ACC_TRUNC, H5::FileCreatPropList::DEFAULT, fapl);
+    fapl.setCore(size_t(1) << 20, true);  // grow in 1 MiB steps; written to `path` at close
+    fapl.setLibverBounds(H5F_LIBVER_V18, H5F_LIBVER_V18);
+    H5::H5File f(path, H5F_ACC_TRUNC, H5::FileCreatPropList::DEFAULT, fapl);
     write_h5_contents(f, t);  // its groups are closed on return
-    f.flush(H5F_SCOPE_GLOBAL);
-    ssize_t n = H5Fget_file_image(f.getId(), nullptr, 0);
-    if (n <= 0) throw H5::FileIException("H5Fget_file_image", "cannot size the file image");
-    std::string image(size_t(n), '\0');
-    if (H5Fget_file_image(f.getId(), image.data(), image.size()) != n)
-        throw H5::FileIException("H5Fget_file_image", "cannot copy the file image");
-    f.close();
-    return image;
+    f.close();                // throws when the disk refuses the bytes
 }
 
 SkinTable read_h5(const std::string& path, const TableReadOptions& opt) {
@@ -313,25 +310,13 @@ float decode_stderr(uint8_t code) {
 void write_table(const SkinTable& table, const std::string& path) {
     std::lock_guard<std::mutex> lock(g_hdf5_mutex);
     H5::Exception::dontPrint();
-    std::string image;
-    try {
-        image = h5_image(table);
-    } catch (const H5::Exception& e) {
-        throw std::runtime_error("cannot write table '" + path + "': HDF5: " + e.getDetailMsg());
-    }
     write_atomically(path, [&](const std::string& tmp) {
-        FILE* f = std::fopen(tmp.c_str(), "wb");
-        if (!f)
-            throw std::runtime_error("cannot write table '" + path + "': " + std::strerror(errno) +
-                                     " (is the directory writable?)");
-        size_t n = std::fwrite(image.data(), 1, image.size(), f);
-        int err = errno;
-        bool closed = std::fclose(f) == 0;
-        if (!closed && n == image.size()) err = errno;
-        if (n != image.size() || !closed)
-            throw std::runtime_error("cannot write table '" + path + "': " + std::strerror(err) + " after " +
-                                     std::to_string(n) + " of " + std::to_string(image.size()) +
-                                     " bytes (is the disk full? free space or choose another -o)");
+        try {
+            write_h5(table, tmp);
+        } catch (const H5::Exception& e) {
+            throw std::runtime_error("cannot write table '" + path + "': HDF5: " + e.getDetailMsg() +
+                                     " (is the directory writable, is the disk full? free space or choose another -o)");
+        }
     });
 }
 
