@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -109,6 +110,8 @@ TEST(TexturePipeline, InvertThenReconstructGivesTheInputBackByBothMethods) {
             EXPECT_NEAR(d, residual[i], 0.02 + 0.01 * d) << method << " pixel " << i;
         }
         ASSERT_GT(de.size(), ir.size() * 9 / 10) << method << ": most of the face must be in gamut";
+        std::printf("round trip %s: dE00 median %.4f over %zu in-gamut pixels of %zu\n", method, median(de), de.size(),
+                    ir.size());
         EXPECT_LE(median(de), kRoundTripMedianDe00) << method;
     }
 }
