@@ -78,7 +78,11 @@ target_compile_definitions(skinspace_table PRIVATE EIGEN_DONT_PARALLELIZE)
 skinspace_stage(forward DEPS skinspace_table)
 skinspace_stage(inverse DEPS skinspace_forward)
 target_link_libraries(skinspace_inverse PUBLIC lz4)
-skinspace_stage(image DEPS skinspace_inverse PkgConfig::OPENEXR PkgConfig::OIIO OpenMP::OpenMP_CXX)
+# The compact MLP beside the table maps (issue 5): single-threaded Eigen so training is bitwise
+# reproducible.
+skinspace_stage(mlp DEPS skinspace_inverse)
+target_compile_definitions(skinspace_mlp PRIVATE EIGEN_DONT_PARALLELIZE)
+skinspace_stage(image DEPS skinspace_inverse skinspace_mlp PkgConfig::OPENEXR PkgConfig::OIIO OpenMP::OpenMP_CXX)
 
 add_library(skinspace INTERFACE)
 target_link_libraries(skinspace INTERFACE skinspace_image)

@@ -16,18 +16,22 @@
 #include "image/map_layers.h"
 #include "image/rgb_reader.h"
 #include "image/working_space.h"
+#include "mlp/train_mlp.h"
 
 namespace skinspace {
 
 void invert_colors(const InverseMap& inverse, const RgbCache* cache, const std::string& method, CacheRefine refine,
-                   const float* rgb, size_t n, InverseResult* out, CacheTextureStats* stats) {
+                   const float* rgb, size_t n, InverseResult* out, CacheTextureStats* stats, const SkinMlp* mlp) {
     if (method == "flann") {
         inverse.invert_batch(rgb, n, out);
     } else if (method == "cache") {
         if (!cache) throw std::invalid_argument("invert_colors: method cache needs a cache");
         invert_with_cache(inverse, *cache, refine, rgb, n, out, 0.1, stats);
+    } else if (method == "mlp") {
+        if (!mlp) throw std::invalid_argument("invert_colors: method mlp needs MLP weights");
+        mlp_invert(*mlp, inverse.forward(), rgb, n, out, inverse.options().in_gamut_de00);
     } else {
-        throw std::invalid_argument("inverse method '" + method + "' is not one of: flann, cache");
+        throw std::invalid_argument("inverse method '" + method + "' is not one of: flann, cache, mlp");
     }
 }
 
@@ -67,8 +71,9 @@ std::string hex64(uint64_t v) {
 
 TextureInvertSummary invert_texture(const InverseMap& inverse, const RgbCache* cache, const std::string& input,
                                     const std::string& output, const TextureInvertOptions& options) {
-    if (options.method != "flann" && options.method != "cache")
-        throw std::invalid_argument("--method '" + options.method + "' is not one of: flann, cache");
+    if (options.method != "flann" && options.method != "cache" && options.method != "mlp")
+        throw std::invalid_argument("--method '" + options.method + "' is not one of: flann, cache, mlp");
+    if (options.method == "mlp" && !options.mlp) throw std::invalid_argument("invert_texture: method mlp needs MLP weights");
     if (options.method == "cache" && !cache) throw std::invalid_argument("invert_texture: method cache needs a cache");
     if (options.strip_rows < 1) throw std::invalid_argument("invert_texture: strip_rows must be >= 1");
     using clock = std::chrono::steady_clock;
@@ -140,7 +145,7 @@ TextureInvertSummary invert_texture(const InverseMap& inverse, const RgbCache* c
             }
             todo = todo_rgb.data();
         }
-        invert_colors(inverse, cache, options.method, options.refine, todo, m, results.data(), &s.cache);
+        invert_colors(inverse, cache, options.method, options.refine, todo, m, results.data(), &s.cache, options.mlp);
         auto t3 = clock::now();
         // Planes: albedo 0-2, params 3-7, occlusion 8, residual 9, in_gamut 10, then with a
         // mask fit.mask 11; the uncertainties follow (the channel order above).

@@ -14,7 +14,9 @@
 // Methods: "flann" = InverseMap::invert_batch (kNN + fit; each distinct colour of a strip once);
 // "cache" = the RGB-cube cache's fast path (cache_texture.h): trilinear lookup, the residual
 // through the float forward map, and the fit only where the cache cell is untrusted or missed
-// (`refine`), each distinct such colour once.
+// (`refine`), each distinct such colour once; "mlp" = the compact network's encoder
+// (mlp/train_mlp.h mlp_invert: no fit, residual through the table's forward map, no
+// uncertainties), `mlp` must be non-null.
 //
 // Output is atomic (LayeredExrWriter); a failure or Ctrl-C leaves no file at `output`.
 // Thread-safety: runs OpenMP inside; call from one thread.
@@ -25,6 +27,7 @@
 #include "image/exr_layers.h"
 #include "inverse/inverse_map.h"
 #include "inverse/rgb_cache.h"
+#include "mlp/skin_mlp.h"
 
 namespace skinspace {
 
@@ -37,7 +40,8 @@ inline ExrWriteOptions default_map_exr_options() {
 }
 
 struct TextureInvertOptions {
-    std::string method = "cache";          // flann | cache
+    std::string method = "cache";          // flann | cache | mlp
+    const SkinMlp* mlp = nullptr;          // the weights for method mlp
     CacheRefine refine = CacheRefine::untrusted;
     std::string color_space;               // source space (OCIO name); "" = the reader's default
     std::string ocio_config;               // "" = $OCIO if set, else the shipped config
@@ -69,9 +73,10 @@ struct TextureInvertSummary {
 TextureInvertSummary invert_texture(const InverseMap& inverse, const RgbCache* cache, const std::string& input,
                                     const std::string& output, const TextureInvertOptions& options);
 
-// Inverts n working-space colours (n x 3, row-major) by `method` ("flann" or "cache"; cache
-// must be non-null for "cache").
+// Inverts n working-space colours (n x 3, row-major) by `method` ("flann", "cache" or "mlp";
+// cache must be non-null for "cache", mlp for "mlp").
 void invert_colors(const InverseMap& inverse, const RgbCache* cache, const std::string& method, CacheRefine refine,
-                   const float* rgb, size_t n, InverseResult* out, CacheTextureStats* stats = nullptr);
+                   const float* rgb, size_t n, InverseResult* out, CacheTextureStats* stats = nullptr,
+                   const SkinMlp* mlp = nullptr);
 
 }  // namespace skinspace

@@ -156,8 +156,6 @@ void check_working(const RgbCsv& in, const std::vector<float>& rgb_working) {
                                     " working-space values for " + std::to_string(in.rgb.size()) + " inputs");
 }
 
-std::string results_csv(const RgbCsv& in, const std::vector<InverseResult>& res);
-
 }  // namespace
 
 std::string invert_csv(const InverseMap& inverse, const RgbCsv& in, const std::vector<float>& rgb_working) {
@@ -189,8 +187,6 @@ RgbCache load_or_build_cache(const InverseMap& inverse, const std::string& table
                  p.c_str(), o.resolution, table_path.empty() ? "" : " --table ", table_path.c_str());
     return RgbCache::build(inverse, o);
 }
-
-namespace {
 
 std::string results_csv(const RgbCsv& in, const std::vector<InverseResult>& res) {
     const size_t n = res.size();
@@ -228,8 +224,6 @@ std::string results_csv(const RgbCsv& in, const std::vector<InverseResult>& res)
     }
     return s;
 }
-
-}  // namespace
 
 RgbCache load_or_build_full_cache(const InverseMap& inverse, const std::string& table_path, bool progress) {
     const std::string p = cache_path_for(table_path.empty() ? default_table_path() : table_path);

@@ -60,6 +60,9 @@ RgbCsv read_rgb_csv(const std::string& path);
 // The output CSV text of `skinspace invert`. rgb_working: n x 3 linear sRGB (the input
 // converted to kWorkingColorSpace); the r,g,b columns echo in.rgb.
 std::string invert_csv(const InverseMap& inverse, const RgbCsv& in, const std::vector<float>& rgb_working);
+// The output CSV text of `skinspace invert` from results computed elsewhere (one per input row;
+// e.g. the MLP inverse, `--method mlp`).
+std::string results_csv(const RgbCsv& in, const std::vector<InverseResult>& res);
 // The same table by the RGB cache (`--method cache`): RgbCache::invert_batch with FLANN fallback
 // for colours the cache misses; `refine`: when the fit runs from the interpolated start.
 std::string invert_csv(const InverseMap& inverse, const RgbCache& cache, CacheRefine refine, const RgbCsv& in,

@@ -13,6 +13,7 @@
 #include "core/paths.h"
 #include "image/texture_invert.h"
 #include "inverse/maps_csv.h"
+#include "mlp/train_mlp.h"
 
 namespace skinspace::cli {
 
@@ -38,7 +39,7 @@ void add_invert_command(CLI::App& app) {
         "blood, oxygenation, thickness_um, occlusion, residual_de00 (CIEDE2000 of the fit), in_gamut (1 = explained "
         "within 1 dE00), uncertainty_<name> (spread among colours within ~1 dE00, natural units).");
     struct Opts {
-        std::string image, table, rgb_csv, output, method, colorspace, ocio_config, mask, layer, previews;
+        std::string image, table, rgb_csv, output, method, colorspace, ocio_config, mask, layer, previews, mlp;
         std::string refine = "untrusted", compression = "piz";
         int strip_rows = 64, zip_level = 4;
         bool quiet = false, full_float = false;
@@ -55,7 +56,9 @@ void add_invert_command(CLI::App& app) {
     cmd->add_option("--method", o->method,
                     "cache (default for images): trilinear lookup in the RGB cache <table>.cache (built and saved "
                     "when absent), the fit where the cache cell is untrusted; flann (default for CSV): kNN over the "
-                    "table colours + the fit for every distinct colour (mlp: not available yet)");
+                    "table colours + the fit for every distinct colour; mlp: the compact network's encoder (weights "
+                    "--mlp), no fit, no uncertainties");
+    cmd->add_option("--mlp", o->mlp, "with --method mlp: weights file (default <table stem>_mlp.bin, e.g. lut/default_mlp.bin)");
     cmd->add_option("--refine", o->refine,
                     "with --method cache: when to run the fit from the interpolated start: never (lookup only), "
                     "untrusted (default), always; residual_de00 is the true one in every mode");
@@ -79,10 +82,11 @@ void add_invert_command(CLI::App& app) {
                                                          : "give either an input image or --rgb-csv, not both");
         const bool image = !o->image.empty();
         std::string method = o->method.empty() ? (image ? "cache" : "flann") : o->method;
-        if (method == "mlp")
-            throw std::invalid_argument("--method mlp is not available yet; use --method cache or flann");
-        if (method != "flann" && method != "cache")
-            throw std::invalid_argument("--method '" + method + "' is not one of: cache, flann (mlp: not available yet)");
+        if (method != "flann" && method != "cache" && method != "mlp")
+            throw std::invalid_argument("--method '" + method + "' is not one of: cache, flann, mlp");
+        if (!o->mlp.empty() && method != "mlp") throw std::invalid_argument("--mlp applies to --method mlp only");
+        const std::string table_path = o->table.empty() ? default_table_path() : o->table;
+        const std::string mlp_path = o->mlp.empty() ? mlp_path_for(table_path) : o->mlp;
         const CacheRefine refine = parse_refine(o->refine);
         if (o->refine != "untrusted" && method != "cache")
             throw std::invalid_argument("--refine applies to --method cache only");
@@ -97,6 +101,14 @@ void add_invert_command(CLI::App& app) {
             std::vector<float> working = in.rgb;
             if (src != converter.canonical_name(kWorkingColorSpace))
                 converter.convert_rgb(working.data(), working.size() / 3, src, kWorkingColorSpace);
+            if (method == "mlp") {
+                const ForwardMap forward(load_map_table(o->table));
+                const SkinMlp mlp = SkinMlp::load(mlp_path, &forward.table());
+                std::vector<InverseResult> res(working.size() / 3);
+                mlp_invert(mlp, forward, working.data(), res.size(), res.data());
+                write_file_atomically(o->output, results_csv(in, res));
+                return;
+            }
             InverseMap inverse(std::make_shared<const ForwardMap>(load_map_table(o->table)));
             if (method == "cache") {
                 RgbCache cache = load_or_build_cache(inverse, o->table);
@@ -124,6 +136,11 @@ void add_invert_command(CLI::App& app) {
         // Open the input first: a bad image fails before the table and cache are loaded.
         check_rgb_image(o->image, o->layer);
         InverseMap inverse(std::make_shared<const ForwardMap>(load_map_table(o->table)));
+        std::unique_ptr<SkinMlp> mlp;
+        if (method == "mlp") {
+            mlp = std::make_unique<SkinMlp>(SkinMlp::load(mlp_path, &inverse.forward().table()));
+            opt.mlp = mlp.get();
+        }
         std::unique_ptr<RgbCache> cache;
         if (method == "cache")
             cache = std::make_unique<RgbCache>(load_or_build_full_cache(inverse, o->table, !o->quiet));

@@ -17,5 +17,6 @@ void add_build_cache_command(CLI::App& app);
 void add_reconstruct_command(CLI::App& app);
 void add_edit_command(CLI::App& app);
 void add_demo_command(CLI::App& app);
+void add_train_mlp_command(CLI::App& app);
 
 }  // namespace skinspace::cli

@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
     skinspace::cli::add_reconstruct_command(app);
     skinspace::cli::add_edit_command(app);
     skinspace::cli::add_demo_command(app);
+    skinspace::cli::add_train_mlp_command(app);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

@@ -1,0 +1,323 @@
+#include "mlp/skin_mlp.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include "color/fast_math_f.h"
+#include "core/atomic_file.h"
+#include "core/checksum.h"
+#include "inverse/rgb_cache.h"
+
+namespace skinspace {
+
+namespace {
+
+constexpr char kMagic[8] = {'S', 'K', 'M', 'L', 'P', 'W', 'T', 'S'};
+constexpr size_t kBlock = 256;  // colours per batched product (fits L2 with 64-wide layers)
+// Channels at or below this are floored: ln stays finite, and such colours are far outside skin.
+constexpr float kMinChannel = 1e-6f;
+
+// tanh(x) = 1 - 2 / (e^{2x} + 1); exp_f saturates (no Inf), so |x| large gives +-1 exactly.
+inline void tanh_inplace(float* x, size_t n) {
+#pragma omp simd
+    for (size_t i = 0; i < n; ++i) x[i] = 1.0f - 2.0f / (fast::exp_f(2.0f * x[i]) + 1.0f);
+}
+
+// One net on a block of m columns (X: inputs x m, column-major) -> Y (outputs x m).
+void run_block(const DenseNet<float>& net, const float* X, int m, std::vector<float>& a, std::vector<float>& b,
+               float* Y) {
+    using MapM = Eigen::Map<Eigen::MatrixXf>;
+    using CMapM = Eigen::Map<const Eigen::MatrixXf>;
+    const float* in = X;
+    for (int l = 0; l < net.layers(); ++l) {
+        const int rows = net.sizes()[size_t(l) + 1], cols = net.sizes()[size_t(l)];
+        const bool last = l + 1 == net.layers();
+        std::vector<float>& dst = (l % 2 == 0) ? a : b;
+        if (!last) dst.resize(size_t(rows) * size_t(m));
+        float* out = last ? Y : dst.data();
+        MapM o(out, rows, m);
+        o.noalias() = net.W(l) * CMapM(in, cols, m);
+        o.colwise() += net.b(l);
+        if (!last) tanh_inplace(out, size_t(rows) * size_t(m));
+        in = out;
+    }
+}
+
+class Writer {
+public:
+    template <typename T>
+    void put(const T& v) {
+        m_buf.append(reinterpret_cast<const char*>(&v), sizeof v);
+    }
+    void put_str(const std::string& s) {
+        put<uint64_t>(s.size());
+        m_buf += s;
+    }
+    template <typename T>
+    void put_vec(const std::vector<T>& v) {
+        put<uint64_t>(v.size());
+        m_buf.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
+    }
+    std::string& buf() { return m_buf; }
+
+private:
+    std::string m_buf;
+};
+
+class Reader {
+public:
+    Reader(const std::string& buf, size_t end, std::string path) : m_buf(buf), m_end(end), m_path(std::move(path)) {}
+    template <typename T>
+    T get() {
+        need(sizeof(T));
+        T v;
+        std::memcpy(&v, m_buf.data() + m_pos, sizeof v);
+        m_pos += sizeof v;
+        return v;
+    }
+    std::string get_str() {
+        const uint64_t n = get<uint64_t>();
+        need(n);
+        std::string s = m_buf.substr(m_pos, n);
+        m_pos += n;
+        return s;
+    }
+    template <typename T>
+    std::vector<T> get_vec(uint64_t max_count = 1u << 26) {
+        const uint64_t n = get<uint64_t>();
+        if (n > max_count) fail("array of " + std::to_string(n) + " entries is implausible");
+        need(n * sizeof(T));
+        std::vector<T> v(n);
+        std::memcpy(v.data(), m_buf.data() + m_pos, n * sizeof(T));
+        m_pos += n * sizeof(T);
+        return v;
+    }
+    [[noreturn]] void fail(const std::string& what) const {
+        throw std::runtime_error(m_path + ": not a valid MLP weights file (" + what +
+                                 "); retrain with `skinspace train-mlp`");
+    }
+
+private:
+    void need(uint64_t n) const {
+        if (n > m_end - m_pos) fail("truncated");
+    }
+    const std::string& m_buf;
+    size_t m_end, m_pos = 0;
+    std::string m_path;
+};
+
+void put_net(Writer& w, const DenseNet<float>& net) {
+    w.put_vec(net.sizes());
+    w.put_vec(net.params());
+}
+
+DenseNet<float> get_net(Reader& r, int inputs, int outputs, const char* name) {
+    std::vector<int> sizes = r.get_vec<int>(64);
+    if (sizes.size() < 2 || sizes.front() != inputs || (outputs > 0 && sizes.back() != outputs))
+        r.fail(std::string(name) + " has the wrong input / output sizes");
+    for (int s : sizes)
+        if (s < 1 || s > 4096) r.fail(std::string(name) + " layer size " + std::to_string(s) + " outside 1..4096");
+    DenseNet<float> net(sizes);
+    std::vector<float> p = r.get_vec<float>();
+    if (p.size() != net.parameter_count()) r.fail(std::string(name) + " parameter count does not match its sizes");
+    net.params() = std::move(p);
+    return net;
+}
+
+}  // namespace
+
+std::string mlp_path_for(const std::string& table_path) {
+    std::string stem = table_path;
+    const size_t slash = stem.find_last_of('/');
+    const size_t dot = stem.find_last_of('.');
+    if (dot != std::string::npos && (slash == std::string::npos || dot > slash)) stem.resize(dot);
+    return stem + "_mlp.bin";
+}
+
+void SkinMlp::encode(const float* rgb, size_t n, float* fit, bool* valid) const {
+    const MlpScaling& sc = scaling;
+    const long blocks = long((n + kBlock - 1) / kBlock);
+#pragma omp parallel
+    {
+        std::vector<float> x(3 * kBlock), y(6 * kBlock), a, b;
+#pragma omp for schedule(static)
+        for (long blk = 0; blk < blocks; ++blk) {
+            const size_t i0 = size_t(blk) * kBlock, m = std::min(kBlock, n - i0);
+            for (size_t j = 0; j < m; ++j) {
+                const float* c = rgb + 3 * (i0 + j);
+                const bool ok = std::isfinite(c[0]) && std::isfinite(c[1]) && std::isfinite(c[2]);
+                if (valid) valid[i0 + j] = ok;
+                const float lr = std::log(std::max(ok ? c[0] : 1.0f, kMinChannel));
+                const float lg = std::log(std::max(ok ? c[1] : 1.0f, kMinChannel));
+                const float lb = std::log(std::max(ok ? c[2] : 1.0f, kMinChannel));
+                const float f[3] = {(lr + lg + lb) / 3.0f, lr - lg, lg - lb};
+                for (int k = 0; k < 3; ++k) x[3 * j + k] = float((f[k] - sc.in_mean[size_t(k)]) / sc.in_scale[size_t(k)]);
+            }
+            run_block(encoder, x.data(), int(m), a, b, y.data());
+            for (size_t j = 0; j < m; ++j) {
+                float* out = fit + 6 * (i0 + j);
+                for (int d = 0; d < 6; ++d) {
+                    const float s = 1.0f / (1.0f + fast::exp_f(-y[6 * j + size_t(d)]));
+                    const float v = float(sc.out_lo[size_t(d)]) + s * float(sc.out_hi[size_t(d)] - sc.out_lo[size_t(d)]);
+                    out[d] = std::clamp(v, float(sc.box_lo[size_t(d)]), float(sc.box_hi[size_t(d)]));
+                }
+            }
+        }
+    }
+}
+
+void SkinMlp::invert_batch(const float* rgb, size_t n, InverseResult* out) const {
+    std::vector<float> fit(6 * n);
+    std::vector<char> valid(n);
+    encode(rgb, n, fit.data(), reinterpret_cast<bool*>(valid.data()));
+    for (size_t i = 0; i < n; ++i) {
+        InverseResult r;
+        std::array<double, kParamCount> a;
+        for (int d = 0; d < kParamCount; ++d)
+            a[size_t(d)] = valid[i] ? warp_inverse(warp[size_t(d)], fit[6 * i + size_t(d)]) : invalid_params[size_t(d)];
+        r.params = array_to_params(a);
+        r.occlusion = valid[i] ? std::exp(double(fit[6 * i + 5])) : 1.0;
+        out[i] = r;
+    }
+}
+
+void SkinMlp::decode(const float* u, size_t n, float* ln_rgb, float* spectra) const {
+    const MlpScaling& sc = scaling;
+    const int outs = decoder.outputs(), C = components();
+    const size_t W = mean_ln_r.size();
+    const long blocks = long((n + kBlock - 1) / kBlock);
+#pragma omp parallel
+    {
+        std::vector<float> x(5 * kBlock), y(size_t(outs) * kBlock), a, b, coef(static_cast<size_t>(C));
+#pragma omp for schedule(static)
+        for (long blk = 0; blk < blocks; ++blk) {
+            const size_t i0 = size_t(blk) * kBlock, m = std::min(kBlock, n - i0);
+            for (size_t j = 0; j < m; ++j)
+                for (int d = 0; d < 5; ++d) {
+                    double s = (u[5 * (i0 + j) + size_t(d)] - sc.box_lo[size_t(d)]) / (sc.box_hi[size_t(d)] - sc.box_lo[size_t(d)]);
+                    s = std::isfinite(s) ? std::clamp(s, 0.0, 1.0) : 0.0;
+                    x[5 * j + size_t(d)] = float(2 * s - 1);
+                }
+            run_block(decoder, x.data(), int(m), a, b, y.data());
+            for (size_t j = 0; j < m; ++j) {
+                const float* yj = y.data() + size_t(outs) * j;
+                for (int k = 0; k < 3; ++k)
+                    ln_rgb[3 * (i0 + j) + size_t(k)] = float(yj[k] * sc.dec_scale[size_t(k)] + sc.dec_mean[size_t(k)]);
+                if (!spectra) continue;
+                for (int c = 0; c < C; ++c)
+                    coef[size_t(c)] = float(yj[3 + c] * sc.dec_scale[size_t(3 + c)] + sc.dec_mean[size_t(3 + c)]);
+                float* R = spectra + W * (i0 + j);
+                for (size_t w = 0; w < W; ++w) {
+                    float v = mean_ln_r[w];
+                    for (int c = 0; c < C; ++c) v += coef[size_t(c)] * basis[size_t(c) * W + w];
+                    R[w] = std::exp(v);
+                }
+            }
+        }
+    }
+}
+
+void SkinMlp::decode_params(const SkinParams* p, size_t n, float* ln_rgb, float* spectra) const {
+    std::vector<float> u(5 * n);
+    for (size_t i = 0; i < n; ++i) {
+        const auto a = params_to_array(p[i]);
+        for (int d = 0; d < 5; ++d) u[5 * i + size_t(d)] = float(warp_forward(warp[size_t(d)], a[size_t(d)]));
+    }
+    decode(u.data(), n, ln_rgb, spectra);
+}
+
+void SkinMlp::save(const std::string& path) const {
+    Writer w;
+    w.buf().append(kMagic, sizeof kMagic);
+    w.put<uint32_t>(kMlpFormatVersion);
+    w.put<uint32_t>(sizeof(float));
+    w.put<uint32_t>(sizeof(double));
+    w.put<uint64_t>(table_id);
+    w.put_str(table_created);
+    put_net(w, encoder);
+    put_net(w, decoder);
+    for (double v : scaling.in_mean) w.put(v);
+    for (double v : scaling.in_scale) w.put(v);
+    for (double v : scaling.out_lo) w.put(v);
+    for (double v : scaling.out_hi) w.put(v);
+    for (double v : scaling.box_lo) w.put(v);
+    for (double v : scaling.box_hi) w.put(v);
+    w.put_vec(scaling.dec_mean);
+    w.put_vec(scaling.dec_scale);
+    for (Warp v : warp) w.put<int32_t>(int32_t(v));
+    for (double v : invalid_params) w.put(v);
+    w.put_vec(wavelengths_nm);
+    w.put_vec(mean_ln_r);
+    w.put_vec(basis);
+    w.put<uint64_t>(provenance.seed);
+    w.put(provenance.train_seconds);
+    w.put_str(provenance.options);
+    w.put_str(provenance.code_version);
+    w.put_str(provenance.created_utc);
+    const uint64_t sum = fnv1a64(w.buf().data(), w.buf().size());
+    w.put(sum);
+    write_file_atomically(path, w.buf());
+}
+
+SkinMlp SkinMlp::load(const std::string& path, const SkinTable* table) {
+    std::ifstream f(path, std::ios::binary);
+    if (!f) throw std::runtime_error(path + ": cannot open MLP weights file; train one with `skinspace train-mlp -o " + path + "`");
+    std::ostringstream ss;
+    ss << f.rdbuf();
+    const std::string buf = ss.str();
+    if (buf.size() < sizeof kMagic + 8 || std::memcmp(buf.data(), kMagic, sizeof kMagic) != 0)
+        throw std::runtime_error(path + ": not an MLP weights file (no SKMLPWTS magic); train one with `skinspace train-mlp`");
+    uint64_t stored;
+    std::memcpy(&stored, buf.data() + buf.size() - 8, 8);
+    Reader r(buf, buf.size() - 8, path);
+    r.get<uint64_t>();  // magic (checked above)
+    const uint32_t version = r.get<uint32_t>();
+    if (version != kMlpFormatVersion)
+        r.fail("format version " + std::to_string(version) + ", this build reads " + std::to_string(kMlpFormatVersion));
+    if (r.get<uint32_t>() != sizeof(float) || r.get<uint32_t>() != sizeof(double)) r.fail("float / double sizes differ");
+    if (fnv1a64(buf.data(), buf.size() - 8) != stored) r.fail("checksum mismatch: the file is corrupt");
+    SkinMlp m;
+    m.table_id = r.get<uint64_t>();
+    m.table_created = r.get_str();
+    m.encoder = get_net(r, 3, 6, "encoder");
+    m.decoder = get_net(r, 5, -1, "decoder");
+    for (double& v : m.scaling.in_mean) v = r.get<double>();
+    for (double& v : m.scaling.in_scale) v = r.get<double>();
+    for (double& v : m.scaling.out_lo) v = r.get<double>();
+    for (double& v : m.scaling.out_hi) v = r.get<double>();
+    for (double& v : m.scaling.box_lo) v = r.get<double>();
+    for (double& v : m.scaling.box_hi) v = r.get<double>();
+    m.scaling.dec_mean = r.get_vec<double>();
+    m.scaling.dec_scale = r.get_vec<double>();
+    for (Warp& v : m.warp) {
+        const int32_t k = r.get<int32_t>();
+        if (k < 0 || k > int32_t(Warp::QuarticRoot)) r.fail("unknown warp code " + std::to_string(k));
+        v = Warp(k);
+    }
+    for (double& v : m.invalid_params) v = r.get<double>();
+    m.wavelengths_nm = r.get_vec<double>();
+    m.mean_ln_r = r.get_vec<float>();
+    m.basis = r.get_vec<float>();
+    m.provenance.seed = r.get<uint64_t>();
+    m.provenance.train_seconds = r.get<double>();
+    m.provenance.options = r.get_str();
+    m.provenance.code_version = r.get_str();
+    m.provenance.created_utc = r.get_str();
+    const size_t outs = size_t(m.decoder.outputs());
+    if (m.scaling.dec_mean.size() != outs || m.scaling.dec_scale.size() != outs)
+        r.fail("decoder scaling has the wrong size");
+    if (m.mean_ln_r.size() != m.wavelengths_nm.size() || outs < 3 ||
+        m.basis.size() != (outs - 3) * m.mean_ln_r.size())
+        r.fail("PCA basis does not match the decoder's outputs");
+    if (table && table_identity(*table) != m.table_id)
+        throw std::runtime_error(path + ": MLP weights were trained on another table (created " + m.table_created +
+                                 ", this one " + table->provenance.created_utc +
+                                 "); retrain with `skinspace train-mlp --table TABLE -o " + path + "`");
+    return m;
+}
+
+}  // namespace skinspace
