@@ -33,7 +33,7 @@ skinspace_tests(mc skinspace_mc)
 skinspace_tests(table skinspace_table)
 skinspace_tests(forward skinspace_forward)
 skinspace_tests(inverse skinspace_inverse)
-skinspace_tests(mlp skinspace_mlp)
+skinspace_tests(mlp skinspace_image)  # the slow test renders the demo face
 skinspace_tests(image skinspace_image)
 skinspace_tests(cli skinspace_image)
 foreach(t test_cli test_mlp)

@@ -29,7 +29,10 @@ void invert_colors(const InverseMap& inverse, const RgbCache* cache, const std::
         invert_with_cache(inverse, *cache, refine, rgb, n, out, 0.1, stats);
     } else if (method == "mlp") {
         if (!mlp) throw std::invalid_argument("invert_colors: method mlp needs MLP weights");
-        mlp_invert(*mlp, inverse.forward(), rgb, n, out, inverse.options().in_gamut_de00);
+        if (refine == CacheRefine::always)
+            mlp_invert_refined(*mlp, inverse, rgb, n, out);
+        else
+            mlp_invert(*mlp, inverse.forward(), rgb, n, out, inverse.options().in_gamut_de00);
     } else {
         throw std::invalid_argument("inverse method '" + method + "' is not one of: flann, cache, mlp");
     }

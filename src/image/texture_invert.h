@@ -16,7 +16,8 @@
 // through the float forward map, and the fit only where the cache cell is untrusted or missed
 // (`refine`), each distinct such colour once; "mlp" = the compact network's encoder
 // (mlp/train_mlp.h mlp_invert: no fit, residual through the table's forward map, no
-// uncertainties), `mlp` must be non-null.
+// uncertainties; with refine = always, the table inverse's fit from the encoder's output),
+// `mlp` must be non-null.
 //
 // Output is atomic (LayeredExrWriter); a failure or Ctrl-C leaves no file at `output`.
 // Thread-safety: runs OpenMP inside; call from one thread.

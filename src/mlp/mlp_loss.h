@@ -39,7 +39,7 @@ struct MlpScaling {
 
 struct EncoderLossWeights {
     double param = 1.0;
-    double cycle = 20.0;
+    double cycle = 100.0;
     double smooth = 1e-3;
     double smooth_step = 0.02;  // h, in standardised input units
 };

@@ -21,17 +21,49 @@ constexpr size_t kBlock = 256;  // colours per batched product (fits L2 with 64-
 // Channels at or below this are floored: ln stays finite, and such colours are far outside skin.
 constexpr float kMinChannel = 1e-6f;
 
+constexpr int kLanes = 32;  // samples per register tile of dense_layer (4 AVX2 vectors)
+
+// One dense layer on a block of m samples, m a multiple of kLanes, feature-major (in[i * m + s]):
+// out[j * m + s] = act(b_j + sum_i W_ji in[i * m + s]), act = tanh (hidden) or identity.
+// Hand-written rather than an Eigen product: the build targets baseline x86-64, and this loop,
+// compiled twice (SKINSPACE_SIMD_CLONES), runs AVX2 + FMA where the CPU has it.
 // tanh(x) = 1 - 2 / (e^{2x} + 1); exp_f saturates (no Inf), so |x| large gives +-1 exactly.
-inline void tanh_inplace(float* x, size_t n) {
+SKINSPACE_SIMD_CLONES
+void dense_layer(const float* W, const float* b, int rows, int cols, const float* in, int m, float* out, bool act) {
+    // Tiles of kRows outputs x kLanes samples in registers: each input load feeds kRows FMAs.
+    constexpr int kRows = 4;
+    for (int j0 = 0; j0 < rows; j0 += kRows) {
+        const int nr = std::min(kRows, rows - j0);
+        for (int s0 = 0; s0 < m; s0 += kLanes) {
+            float acc[kRows][kLanes];
+            for (int r = 0; r < kRows; ++r)
+                for (int s = 0; s < kLanes; ++s) acc[r][s] = r < nr ? b[j0 + r] : 0.0f;
+            for (int i = 0; i < cols; ++i) {
+                float w[kRows];
+                for (int r = 0; r < kRows; ++r) w[r] = r < nr ? W[size_t(i) * size_t(rows) + size_t(j0 + r)] : 0.0f;
+                const float* x = in + size_t(i) * size_t(m) + size_t(s0);
+                for (int r = 0; r < kRows; ++r) {
 #pragma omp simd
-    for (size_t i = 0; i < n; ++i) x[i] = 1.0f - 2.0f / (fast::exp_f(2.0f * x[i]) + 1.0f);
+                    for (int s = 0; s < kLanes; ++s) acc[r][s] += w[r] * x[s];
+                }
+            }
+            for (int r = 0; r < nr; ++r) {
+                float* o = out + size_t(j0 + r) * size_t(m) + size_t(s0);
+                if (act) {
+#pragma omp simd
+                    for (int s = 0; s < kLanes; ++s) o[s] = 1.0f - 2.0f / (fast::exp_f(2.0f * acc[r][s]) + 1.0f);
+                } else {
+                    for (int s = 0; s < kLanes; ++s) o[s] = acc[r][s];
+                }
+            }
+        }
+    }
 }
 
-// One net on a block of m columns (X: inputs x m, column-major) -> Y (outputs x m).
+// One net on a block of m samples (X: inputs x m, feature-major; m a multiple of kLanes) ->
+// Y (outputs x m, feature-major).
 void run_block(const DenseNet<float>& net, const float* X, int m, std::vector<float>& a, std::vector<float>& b,
                float* Y) {
-    using MapM = Eigen::Map<Eigen::MatrixXf>;
-    using CMapM = Eigen::Map<const Eigen::MatrixXf>;
     const float* in = X;
     for (int l = 0; l < net.layers(); ++l) {
         const int rows = net.sizes()[size_t(l) + 1], cols = net.sizes()[size_t(l)];
@@ -39,10 +71,7 @@ void run_block(const DenseNet<float>& net, const float* X, int m, std::vector<fl
         std::vector<float>& dst = (l % 2 == 0) ? a : b;
         if (!last) dst.resize(size_t(rows) * size_t(m));
         float* out = last ? Y : dst.data();
-        MapM o(out, rows, m);
-        o.noalias() = net.W(l) * CMapM(in, cols, m);
-        o.colwise() += net.b(l);
-        if (!last) tanh_inplace(out, size_t(rows) * size_t(m));
+        dense_layer(net.W(l).data(), net.b(l).data(), rows, cols, in, m, out, !last);
         in = out;
     }
 }
@@ -143,10 +172,11 @@ void SkinMlp::encode(const float* rgb, size_t n, float* fit, bool* valid) const 
     const long blocks = long((n + kBlock - 1) / kBlock);
 #pragma omp parallel
     {
-        std::vector<float> x(3 * kBlock), y(6 * kBlock), a, b;
+        std::vector<float> x(3 * kBlock, 0.0f), y(6 * kBlock), a, b;
 #pragma omp for schedule(static)
         for (long blk = 0; blk < blocks; ++blk) {
             const size_t i0 = size_t(blk) * kBlock, m = std::min(kBlock, n - i0);
+            const size_t mp = (m + kLanes - 1) / kLanes * kLanes;  // padded (lanes past m: stale, ignored)
             for (size_t j = 0; j < m; ++j) {
                 const float* c = rgb + 3 * (i0 + j);
                 const bool ok = std::isfinite(c[0]) && std::isfinite(c[1]) && std::isfinite(c[2]);
@@ -155,13 +185,13 @@ void SkinMlp::encode(const float* rgb, size_t n, float* fit, bool* valid) const 
                 const float lg = std::log(std::max(ok ? c[1] : 1.0f, kMinChannel));
                 const float lb = std::log(std::max(ok ? c[2] : 1.0f, kMinChannel));
                 const float f[3] = {(lr + lg + lb) / 3.0f, lr - lg, lg - lb};
-                for (int k = 0; k < 3; ++k) x[3 * j + k] = float((f[k] - sc.in_mean[size_t(k)]) / sc.in_scale[size_t(k)]);
+                for (int k = 0; k < 3; ++k) x[size_t(k) * mp + j] = float((f[k] - sc.in_mean[size_t(k)]) / sc.in_scale[size_t(k)]);
             }
-            run_block(encoder, x.data(), int(m), a, b, y.data());
+            run_block(encoder, x.data(), int(mp), a, b, y.data());
             for (size_t j = 0; j < m; ++j) {
                 float* out = fit + 6 * (i0 + j);
                 for (int d = 0; d < 6; ++d) {
-                    const float s = 1.0f / (1.0f + fast::exp_f(-y[6 * j + size_t(d)]));
+                    const float s = 1.0f / (1.0f + fast::exp_f(-y[size_t(d) * mp + j]));
                     const float v = float(sc.out_lo[size_t(d)]) + s * float(sc.out_hi[size_t(d)] - sc.out_lo[size_t(d)]);
                     out[d] = std::clamp(v, float(sc.box_lo[size_t(d)]), float(sc.box_hi[size_t(d)]));
                 }
@@ -192,24 +222,25 @@ void SkinMlp::decode(const float* u, size_t n, float* ln_rgb, float* spectra) co
     const long blocks = long((n + kBlock - 1) / kBlock);
 #pragma omp parallel
     {
-        std::vector<float> x(5 * kBlock), y(size_t(outs) * kBlock), a, b, coef(static_cast<size_t>(C));
+        std::vector<float> x(5 * kBlock, 0.0f), y(size_t(outs) * kBlock), a, b, coef(static_cast<size_t>(C));
 #pragma omp for schedule(static)
         for (long blk = 0; blk < blocks; ++blk) {
             const size_t i0 = size_t(blk) * kBlock, m = std::min(kBlock, n - i0);
+            const size_t mp = (m + kLanes - 1) / kLanes * kLanes;
             for (size_t j = 0; j < m; ++j)
                 for (int d = 0; d < 5; ++d) {
                     double s = (u[5 * (i0 + j) + size_t(d)] - sc.box_lo[size_t(d)]) / (sc.box_hi[size_t(d)] - sc.box_lo[size_t(d)]);
                     s = std::isfinite(s) ? std::clamp(s, 0.0, 1.0) : 0.0;
-                    x[5 * j + size_t(d)] = float(2 * s - 1);
+                    x[size_t(d) * mp + j] = float(2 * s - 1);
                 }
-            run_block(decoder, x.data(), int(m), a, b, y.data());
+            run_block(decoder, x.data(), int(mp), a, b, y.data());
             for (size_t j = 0; j < m; ++j) {
-                const float* yj = y.data() + size_t(outs) * j;
                 for (int k = 0; k < 3; ++k)
-                    ln_rgb[3 * (i0 + j) + size_t(k)] = float(yj[k] * sc.dec_scale[size_t(k)] + sc.dec_mean[size_t(k)]);
+                    ln_rgb[3 * (i0 + j) + size_t(k)] =
+                        float(y[size_t(k) * mp + j] * sc.dec_scale[size_t(k)] + sc.dec_mean[size_t(k)]);
                 if (!spectra) continue;
                 for (int c = 0; c < C; ++c)
-                    coef[size_t(c)] = float(yj[3 + c] * sc.dec_scale[size_t(3 + c)] + sc.dec_mean[size_t(3 + c)]);
+                    coef[size_t(c)] = float(y[size_t(3 + c) * mp + j] * sc.dec_scale[size_t(3 + c)] + sc.dec_mean[size_t(3 + c)]);
                 float* R = spectra + W * (i0 + j);
                 for (size_t w = 0; w < W; ++w) {
                     float v = mean_ln_r[w];

@@ -351,4 +351,27 @@ void mlp_invert(const SkinMlp& mlp, const ForwardMap& f, const float* rgb, size_
     }
 }
 
+void mlp_invert_refined(const SkinMlp& mlp, const InverseMap& inverse, const float* rgb, size_t n, InverseResult* out) {
+    std::vector<float> fit(6 * n);
+    std::vector<char> valid(n);
+    mlp.encode(rgb, n, fit.data(), reinterpret_cast<bool*>(valid.data()));
+    std::vector<InverseResult> start(n);
+    mlp.invert_batch(rgb, n, start.data());  // invalid inputs: the prior centre, o = 1
+#pragma omp parallel for schedule(dynamic, 64)
+    for (long li = 0; li < long(n); ++li) {
+        const size_t i = size_t(li);
+        if (!valid[i]) {
+            out[i] = start[i];
+            out[i].residual_de00 = kInvalidResidual;
+            out[i].in_gamut = false;
+            continue;
+        }
+        FitVector x0;
+        for (int d = 0; d < kFitDims; ++d) x0[d] = double(fit[6 * i + size_t(d)]);
+        out[i] = inverse.invert_from(Eigen::Vector3d(rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2]), x0);
+        out[i].uncertainty = {};
+        out[i].occlusion_uncertainty = 0;
+    }
+}
+
 }  // namespace skinspace

@@ -33,12 +33,12 @@ namespace skinspace {
 
 struct MlpTrainOptions {
     uint64_t seed = 1;
-    std::vector<int> encoder_hidden = {32, 32};
+    std::vector<int> encoder_hidden = {48, 48};
     std::vector<int> decoder_hidden = {64, 64};
-    size_t samples = 100000;        // training tones
+    size_t samples = 300000;        // training tones
     double typical_fraction = 0.8;  // share of the tones inside the typical-skin box
-    int decoder_epochs = 40;
-    int encoder_epochs = 40;
+    int decoder_epochs = 120;
+    int encoder_epochs = 120;
     int batch = 256;
     double learning_rate = 3e-3;
     double min_occlusion = 0.3;     // augmentation o ~ U[min_occlusion, 1]
@@ -65,5 +65,11 @@ SkinMlp train_skin_mlp(const ForwardMap& forward, const MlpTrainOptions& options
 // none). Non-finite input: FitPrior's centre, o = 1, residual kInvalidResidual. OpenMP.
 void mlp_invert(const SkinMlp& mlp, const ForwardMap& forward, const float* rgb, size_t n, InverseResult* out,
                 double in_gamut_de00 = 1.0);
+
+// The encoder's output (u, ln o) as the start of the table inverse's fit (InverseMap::
+// invert_from: the staged Levenberg-Marquardt with the prior, no kNN): the table inverse's
+// closure from a start that varies smoothly with the colour. Uncertainties 0. Non-finite
+// input as above. OpenMP over colours. (`skinspace invert --method mlp --refine always`.)
+void mlp_invert_refined(const SkinMlp& mlp, const InverseMap& inverse, const float* rgb, size_t n, InverseResult* out);
 
 }  // namespace skinspace

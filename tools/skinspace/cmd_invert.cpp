@@ -61,7 +61,8 @@ void add_invert_command(CLI::App& app) {
     cmd->add_option("--mlp", o->mlp, "with --method mlp: weights file (default <table stem>_mlp.bin, e.g. lut/default_mlp.bin)");
     cmd->add_option("--refine", o->refine,
                     "with --method cache: when to run the fit from the interpolated start: never (lookup only), "
-                    "untrusted (default), always; residual_de00 is the true one in every mode");
+                    "untrusted (default), always; residual_de00 is the true one in every mode. With --method mlp: always = the "
+                    "table inverse's fit from the encoder's output (default: the encoder alone)");
     cmd->add_option("--mask", o->mask, "image mode: weight image of the same size; pixels with weight <= 0.5 are not inverted");
     cmd->add_option("--layer", o->layer, "image mode: EXR layer holding R, G, B (default: the plain R, G, B)");
     cmd->add_option("--previews", o->previews, "image mode: also write a PNG preview of each map with a colour bar into DIR");
@@ -88,8 +89,8 @@ void add_invert_command(CLI::App& app) {
         const std::string table_path = o->table.empty() ? default_table_path() : o->table;
         const std::string mlp_path = o->mlp.empty() ? mlp_path_for(table_path) : o->mlp;
         const CacheRefine refine = parse_refine(o->refine);
-        if (o->refine != "untrusted" && method != "cache")
-            throw std::invalid_argument("--refine applies to --method cache only");
+        if (o->refine != "untrusted" && method != "cache" && method != "mlp")
+            throw std::invalid_argument("--refine applies to --method cache and mlp only");
         if (!image && (!o->mask.empty() || !o->layer.empty() || !o->previews.empty() || !o->ocio_config.empty()))
             throw std::invalid_argument("--mask, --layer, --previews and --ocio-config apply to an input image only");
 
@@ -102,10 +103,13 @@ void add_invert_command(CLI::App& app) {
             if (src != converter.canonical_name(kWorkingColorSpace))
                 converter.convert_rgb(working.data(), working.size() / 3, src, kWorkingColorSpace);
             if (method == "mlp") {
-                const ForwardMap forward(load_map_table(o->table));
-                const SkinMlp mlp = SkinMlp::load(mlp_path, &forward.table());
+                const auto forward = std::make_shared<const ForwardMap>(load_map_table(o->table));
+                const SkinMlp mlp = SkinMlp::load(mlp_path, &forward->table());
                 std::vector<InverseResult> res(working.size() / 3);
-                mlp_invert(mlp, forward, working.data(), res.size(), res.data());
+                if (refine == CacheRefine::always)
+                    mlp_invert_refined(mlp, InverseMap(forward), working.data(), res.size(), res.data());
+                else
+                    mlp_invert(mlp, *forward, working.data(), res.size(), res.data());
                 write_file_atomically(o->output, results_csv(in, res));
                 return;
             }
