@@ -107,6 +107,7 @@ DemoReport run_demo(const InverseMap& inverse, const RgbCache* cache, const Demo
 
     TextureInvertOptions t;
     t.method = options.method;
+    t.mlp = options.mlp;
     t.table_path = options.table_path;
     t.progress = options.progress;
     rep.invert = invert_texture(inverse, cache, rep.albedo_path, rep.maps_path, t);

@@ -19,7 +19,8 @@ struct DemoOptions {
     int width = 1024, height = 1024;
     uint32_t seed = 1;
     std::string out_dir = "skinspace_demo";
-    std::string method = "cache";
+    std::string method = "cache";   // cache | flann | mlp (TextureInvertOptions::method)
+    const SkinMlp* mlp = nullptr;   // weights for method mlp
     std::string table_path;
     bool previews = false;
     bool progress = true;

@@ -289,10 +289,11 @@ TEST_F(MapsCli, UnknownColourSpaceAndMethodAreClearErrors) {
     EXPECT_NE(r.err.find("'ACEScg'"), std::string::npos) << r.err;
     r = cli("invert --method mlp --rgb-csv " + q(in) + " -o " + q(out));
     EXPECT_EQ(r.exit_code, 1);
-    EXPECT_NE(r.err.find("--method mlp is not available yet; use --method flann"), std::string::npos) << r.err;
+    // No weights next to the test table: the error names the file it looked for.
+    EXPECT_NE(r.err.find("_mlp.bin: cannot open MLP weights file"), std::string::npos) << r.err;
     r = cli("invert --method hsv --rgb-csv " + q(in) + " -o " + q(out));
     EXPECT_EQ(r.exit_code, 1);
-    EXPECT_NE(r.err.find("not one of: flann, cache"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("not one of: cache, flann, mlp"), std::string::npos) << r.err;
     EXPECT_FALSE(fs::exists(out));
 }
 
@@ -318,7 +319,7 @@ TEST_F(MapsCli, InvertByCacheBuildsInMemoryOrLoads) {
     // (A cache of another table is refused: tests/inverse/rgb_cache_test.cpp.)
     r = cli("invert --method flann --refine never --rgb-csv " + q(in) + " -o " + q(out));
     EXPECT_EQ(r.exit_code, 1);
-    EXPECT_NE(r.err.find("--refine applies to --method cache only"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("--refine applies to --method cache and mlp only"), std::string::npos) << r.err;
     r = cli("invert --method cache --refine sometimes --rgb-csv " + q(in) + " -o " + q(out));
     EXPECT_EQ(r.exit_code, 1);
     EXPECT_NE(r.err.find("not one of: never, untrusted, always"), std::string::npos) << r.err;

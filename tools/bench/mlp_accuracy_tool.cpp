@@ -1,5 +1,7 @@
 // mlp_accuracy_tool: the issue 5 acceptance figures of the compact MLP against the FLANN inverse.
 //   mlp_accuracy_tool [TABLE [WEIGHTS [TONES]]]   (defaults lut/default.h5, lut/default_mlp.bin, 2000)
+//   mlp_accuracy_tool --spectrum TABLE WEIGHTS MELANIN EUMELANIN_RATIO BLOOD OXYGENATION THICKNESS_UM
+//       prints wavelength_nm,R_decoder,R_table (CSV) for one tone, to compare with `skinspace simulate`.
 // Prints:
 //   closure   held-out typical tones (uniform in the warped typical box, seed 20240, distinct from
 //             training's mc::Rng streams), at o = 1 and o ~ U[0.3, 1]: dE00 of o * colour(params)
@@ -109,6 +111,20 @@ std::vector<InverseResult> run(const std::string& method, const InverseMap& inv,
 
 int main(int argc, char** argv) {
     try {
+        if (argc == 9 && std::string(argv[1]) == "--spectrum") {
+            const ForwardMap f(load_map_table(argv[2]));
+            const SkinMlp mlp = SkinMlp::load(argv[3], &f.table());
+            std::array<double, kParamCount> a;
+            for (int d = 0; d < kParamCount; ++d) a[size_t(d)] = std::atof(argv[4 + d]);
+            const SkinParams p = array_to_params(a);
+            std::vector<float> dec(f.table().wavelengths()), lnrgb(3);
+            mlp.decode_params(&p, 1, lnrgb.data(), dec.data());
+            const std::vector<double> ref = f.spectrum(p);
+            std::printf("wavelength_nm,R_decoder,R_table\n");
+            for (size_t w = 0; w < dec.size(); ++w)
+                std::printf("%.9g,%.9g,%.9g\n", f.table().wavelengths_nm[w], dec[w], ref[w]);
+            return 0;
+        }
         const std::string table_path = argc > 1 ? argv[1] : default_table_path();
         const std::string weights = argc > 2 ? argv[2] : mlp_path_for(table_path);
         const size_t tones_n = argc > 3 ? size_t(std::atol(argv[3])) : 2000;
