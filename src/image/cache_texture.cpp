@@ -67,6 +67,7 @@ void invert_with_cache(const InverseMap& inverse, const RgbCache& cache, CacheRe
     const ForwardMap& forward = inverse.forward();
     const double in_gamut_de00 = inverse.options().in_gamut_de00;
     params.resize(hits.size());
+#pragma omp parallel for schedule(static)
     for (size_t j = 0; j < hits.size(); ++j) {
         const float* p = samples[hits[j]].params;
         params[j] = SkinParams{p[0], p[1], p[2], p[3], p[4]};

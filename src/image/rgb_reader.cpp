@@ -73,6 +73,7 @@ public:
         const size_t n = size_t(rows) * size_t(m_width);
         m_planes.resize(3 * n);
         m_file.read_rows(row0, rows, m_channels, {m_planes.data(), m_planes.data() + n, m_planes.data() + 2 * n});
+#pragma omp parallel for schedule(static)
         for (size_t i = 0; i < n; ++i) {
             rgb[3 * i] = m_planes[i];
             rgb[3 * i + 1] = m_planes[n + i];

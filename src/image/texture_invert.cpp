@@ -47,11 +47,7 @@ struct ResidualHistogram {
     static constexpr int kBins = 20000;
     std::vector<uint64_t> count = std::vector<uint64_t>(kBins + 1, 0);
     uint64_t total = 0;
-    void add(double r) {
-        const int b = int(std::min<double>(kBins, std::max(0.0, r / kBin)));
-        ++count[size_t(b)];
-        ++total;
-    }
+    static size_t bin(double r) { return size_t(std::min<double>(kBins, std::max(0.0, r / kBin))); }
     double quantile(double q) const {
         if (total == 0) return 0;
         const uint64_t target = uint64_t(std::ceil(q * double(total)));
@@ -178,11 +174,18 @@ TextureInvertSummary invert_texture(const InverseMap& inverse, const RgbCache* c
             non_positive += finite && !(px[0] > 0 && px[1] > 0 && px[2] > 0) ? 1 : 0;
             in_gamut += r.in_gamut ? 1 : 0;
         }
-        for (size_t j = 0; j < m; ++j) {
-            const size_t i = mask.empty() ? j : todo_idx[j];
+        // Residual histogram: per-thread counts, summed (the counts do not depend on the split).
+        uint64_t* counts = hist.count.data();
+        uint64_t added = 0;
+#pragma omp parallel for schedule(static) reduction(+ : counts[:ResidualHistogram::kBins + 1], added)
+        for (long jj = 0; jj < long(m); ++jj) {
+            const size_t j = size_t(jj), i = mask.empty() ? j : todo_idx[j];
             const float* px = &rgb[3 * i];
-            if (std::isfinite(px[0]) && std::isfinite(px[1]) && std::isfinite(px[2])) hist.add(results[j].residual_de00);
+            if (!(std::isfinite(px[0]) && std::isfinite(px[1]) && std::isfinite(px[2]))) continue;
+            ++counts[ResidualHistogram::bin(results[j].residual_de00)];
+            ++added;
         }
+        hist.total += added;
         s.in_gamut += in_gamut;
         s.non_finite += non_finite;
         s.non_positive += non_positive;
