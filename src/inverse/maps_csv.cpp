@@ -91,7 +91,6 @@ ParamsCsv read_params_csv(const std::string& path) {
 }
 
 std::string forward_csv(const ForwardMap& forward, const ParamsCsv& in, bool spectra) {
-    const CsvTable& t = in.table;
     const size_t n = in.params.size(), w = forward.table().wavelengths();
     std::vector<ForwardColor> colors(n);
     forward.colors(in.params.data(), n, colors.data());
@@ -100,12 +99,22 @@ std::string forward_csv(const ForwardMap& forward, const ParamsCsv& in, bool spe
         refl.resize(n * w);
         forward.spectra(in.params.data(), n, refl.data());
     }
+    return forward_csv(in, colors, forward.table().wavelengths_nm, spectra ? &refl : nullptr, forward.white_xyz());
+}
+
+std::string forward_csv(const ParamsCsv& in, const std::vector<ForwardColor>& colors, const std::vector<double>& wavelengths_nm,
+                        const std::vector<float>* spectra_in, const Eigen::Vector3d& white_xyz) {
+    const CsvTable& t = in.table;
+    const size_t n = in.params.size(), w = wavelengths_nm.size();
+    const bool spectra = spectra_in != nullptr;
+    static const std::vector<float> none;
+    const std::vector<float>& refl = spectra ? *spectra_in : none;
 
     std::string s;
     for (size_t j = 0; j < t.names.size(); ++j) s += (j ? "," : "") + t.names[j];
     for (const char* c : kForwardColumns) s += std::string(",") + c;
     if (spectra)
-        for (double nm : forward.table().wavelengths_nm) {
+        for (double nm : wavelengths_nm) {
             char buf[48];
             std::snprintf(buf, sizeof buf, ",R_%g", nm);
             s += buf;
@@ -120,7 +129,7 @@ std::string forward_csv(const ForwardMap& forward, const ParamsCsv& in, bool spe
         const double o = in.occlusion[i];
         const Eigen::Vector3d xyz = o * colors[i].xyz, rgb = o * colors[i].rgb_linear;
         // L*a*b* of the occluded colour (for o = 1 the map's own Lab).
-        const Eigen::Vector3d lab = o == 1.0 ? colors[i].lab : xyz_to_lab(xyz, forward.white_xyz());
+        const Eigen::Vector3d lab = o == 1.0 ? colors[i].lab : xyz_to_lab(xyz, white_xyz);
         for (const Eigen::Vector3d* v : {&xyz, &lab, &rgb})
             for (int k = 0; k < 3; ++k) {
                 s += ',';

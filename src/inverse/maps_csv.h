@@ -51,6 +51,10 @@ struct ParamsCsv {
 ParamsCsv read_params_csv(const std::string& path);
 // The output CSV text of `skinspace forward`.
 std::string forward_csv(const ForwardMap& forward, const ParamsCsv& in, bool spectra);
+// The same text from colours (and, when spectra is non-null, n x wavelengths.size() spectra)
+// computed elsewhere (the MLP decoder: `skinspace forward --method mlp`); white: CIELAB white.
+std::string forward_csv(const ParamsCsv& in, const std::vector<ForwardColor>& colors, const std::vector<double>& wavelengths_nm,
+                        const std::vector<float>* spectra, const Eigen::Vector3d& white_xyz);
 
 struct RgbCsv {
     CsvTable table;

@@ -3,6 +3,8 @@
 // `train-mlp` from the CLI.
 #include <gtest/gtest.h>
 
+#include "core/csv_table.h"
+
 #include <cmath>
 #include <fstream>
 #include <random>
@@ -155,6 +157,28 @@ TEST(SkinMlpCli, TrainAndInvertCsvWithMethodMlp) {
                          dir.path().string());
     EXPECT_NE(r.exit_code, 0);
     EXPECT_NE(r.err.find("none.bin"), std::string::npos) << r.err;
+    // The decoder as the forward map: the table path's columns, a spectrum per wavelength, and
+    // the same value the library's decoder gives.
+    const std::string params = dir.file("p.csv"), fwd = dir.file("f.csv");
+    std::ofstream(params) << "melanin,eumelanin_ratio,blood,oxygenation,thickness_um\n0.05,0.74,0.02,0.75,100\n";
+    r = testing::run_cli("forward --table '" + maps_table_path() + "' --params-csv '" + params + "' -o '" + fwd +
+                             "' --method mlp --spectrum --mlp '" + w + "'",
+                         dir.path().string());
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const CsvTable t = read_csv_table(fwd, CsvReadOptions{false, false});
+    const SkinMlp net = SkinMlp::load(w);
+    const SkinParams p{0.05, 0.74, 0.02, 0.75, 100};
+    float ln_rgb[3];
+    net.decode_params(&p, 1, ln_rgb);
+    auto column = [&](const std::string& name) {
+        for (size_t j = 0; j < t.names.size(); ++j)
+            if (t.names[j] == name) return j == 0 ? t.x[0] : t.columns[j - 1][0];
+        ADD_FAILURE() << "no column " << name;
+        return 0.0;
+    };
+    EXPECT_NEAR(column("r_lin"), std::exp(ln_rgb[0]), 1e-6 * std::exp(ln_rgb[0]));
+    EXPECT_NEAR(column("b_lin"), std::exp(ln_rgb[2]), 1e-6 * std::exp(ln_rgb[2]));
+    EXPECT_EQ(t.names.size(), 5u + 10u + net.wavelengths_nm.size());
 }
 
 }  // namespace

@@ -3,6 +3,11 @@
 #include "core/atomic_file.h"
 #include "forward/forward_map.h"
 #include "inverse/maps_csv.h"
+#include "color/cielab.h"
+#include "color/srgb.h"
+#include "core/paths.h"
+#include "mlp/skin_mlp.h"
+#include <cmath>
 
 namespace skinspace::cli {
 
@@ -17,18 +22,45 @@ void add_forward_command(CLI::App& app) {
         "was clamped to them); with --spectrum also R_<nm>, the reflectance per table wavelength. "
         "With occlusion o (in [0, 1]) colour and spectrum are o * albedo.");
     struct Opts {
-        std::string table, params_csv, output;
+        std::string table, params_csv, output, method = "table", mlp;
         bool spectrum = false;
     };
     auto o = std::make_shared<Opts>();
     cmd->add_option("--table", o->table, "table file (default lut/default.h5)");
     cmd->add_option("--params-csv", o->params_csv, "parameter CSV (see above)")->required();
     cmd->add_flag("--spectrum", o->spectrum, "add one reflectance column R_<nm> per wavelength");
+    cmd->add_option("--method", o->method,
+                    "table (default): 5-D multilinear interpolation of the table; mlp: the compact network's decoder "
+                    "(weights --mlp; colour from its ln RGB head, spectrum from its PCA head)");
+    cmd->add_option("--mlp", o->mlp, "with --method mlp: weights file (default <table stem>_mlp.bin, e.g. lut/default_mlp.bin)");
     cmd->add_option("-o,--output", o->output, "output CSV (written atomically)")->required();
     cmd->callback([o]() {
+        if (o->method != "table" && o->method != "mlp")
+            throw std::invalid_argument("--method '" + o->method + "' is not one of: table, mlp");
+        if (!o->mlp.empty() && o->method != "mlp") throw std::invalid_argument("--mlp applies to --method mlp only");
         ParamsCsv in = read_params_csv(o->params_csv);
+        const std::string table_path = o->table.empty() ? default_table_path() : o->table;
         ForwardMap forward(load_map_table(o->table));
-        write_file_atomically(o->output, forward_csv(forward, in, o->spectrum));
+        if (o->method == "table") {
+            write_file_atomically(o->output, forward_csv(forward, in, o->spectrum));
+            return;
+        }
+        const SkinMlp mlp = SkinMlp::load(o->mlp.empty() ? mlp_path_for(table_path) : o->mlp, &forward.table());
+        const size_t n = in.params.size(), w = mlp.wavelengths_nm.size();
+        std::vector<float> ln_rgb(3 * n), spectra(o->spectrum ? n * w : 0);
+        mlp.decode_params(in.params.data(), n, ln_rgb.data(), o->spectrum ? spectra.data() : nullptr);
+        std::vector<ForwardColor> colors(n);
+        for (size_t i = 0; i < n; ++i) {
+            ForwardColor& c = colors[i];
+            c.rgb_linear = Eigen::Vector3d(std::exp(ln_rgb[3 * i]), std::exp(ln_rgb[3 * i + 1]), std::exp(ln_rgb[3 * i + 2]));
+            c.xyz = linear_srgb_to_xyz(c.rgb_linear);
+            c.lab = xyz_to_lab(c.xyz, forward.white_xyz());
+            // Clamped exactly as the table path decides it (the decoder clamps into the same box).
+            WarpedParams u = forward.to_warped(in.params[i]);
+            c.clamped = forward.clamp_warped(u);
+        }
+        write_file_atomically(o->output, forward_csv(in, colors, mlp.wavelengths_nm, o->spectrum ? &spectra : nullptr,
+                                                     forward.white_xyz()));
     });
 }
 
