@@ -45,14 +45,7 @@ void write_srgb_png(const std::string& path, const std::vector<float>& rgb_linea
     WorkingSpaceConverter("", "sRGB - Texture").from_working(px.data(), px.size() / 3);
     std::vector<uint8_t> bytes(px.size());
     for (size_t i = 0; i < px.size(); ++i) bytes[i] = uint8_t(std::lround(std::clamp(px[i], 0.0f, 1.0f) * 255.0f));
-    write_atomically(path, [&](const std::string& tmp) {
-        const std::string tmp_png = tmp + ".png";
-        auto out = OIIO::ImageOutput::create("png");
-        OIIO::ImageSpec spec(width, height, 3, OIIO::TypeDesc::UINT8);
-        if (!out || !out->open(tmp_png, spec) || !out->write_image(OIIO::TypeDesc::UINT8, bytes.data()) || !out->close())
-            throw std::runtime_error("cannot write '" + path + "': " + (out ? out->geterror() : OIIO::geterror()));
-        std::filesystem::rename(tmp_png, tmp);
-    });
+    write_png_rgb8(path, width, height, bytes);
 }
 
 }  // namespace

@@ -104,10 +104,7 @@ void edit_maps(const ForwardMap& forward, const std::string& maps_path, const st
     if (options.feather_px > 0 && options.mask_path.empty())
         throw std::invalid_argument("--feather needs --mask (it softens the mask's edges)");
     LayeredExrReader in(maps_path);
-    for (const char* name : kParamLayers)
-        if (!in.has_channel(name))
-            throw std::runtime_error("'" + maps_path + "' is not a skinspace maps file: it has no '" + name +
-                                     "' layer (make one with `skinspace invert IMAGE -o maps.exr`)");
+    require_maps_layers(in);
     const int width = in.width(), height = in.height();
     for (const ParamEdit& e : options.edits)
         if (e.map == kParamCount && !in.has_channel(kOcclusionLayer))

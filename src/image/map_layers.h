@@ -4,6 +4,10 @@
 // micrometres; occlusion o in (0, 1] with albedo = o * albedo(params).
 #include <array>
 
+#include <stdexcept>
+#include <string>
+
+#include "image/exr_layers.h"
 #include "physics/skin_params.h"
 #include "table/grid.h"
 
@@ -32,5 +36,13 @@ inline constexpr const char* kAttrMethod = "skinspace:method";
 inline constexpr const char* kAttrVersion = "skinspace:version";
 inline constexpr const char* kAttrCreated = "skinspace:created_utc";
 inline constexpr const char* kAttrEdits = "skinspace:edits";               // edit history, one per line
+
+// Throws std::runtime_error naming the file when it lacks a params.* layer (not a maps file).
+inline void require_maps_layers(const LayeredExrReader& in) {
+    for (const char* name : kParamLayers)
+        if (!in.has_channel(name))
+            throw std::runtime_error("'" + in.path() + "' is not a skinspace maps file: it has no '" + name +
+                                     "' layer (make one with `skinspace invert IMAGE -o maps.exr`)");
+}
 
 }  // namespace skinspace

@@ -10,10 +10,7 @@ namespace skinspace {
 
 MeasuredSpectra spectra_from_maps(const ForwardMap& forward, const std::string& maps_path, size_t max_samples) {
     LayeredExrReader in(maps_path);
-    for (const char* name : kParamLayers)
-        if (!in.has_channel(name))
-            throw std::runtime_error("'" + maps_path + "' is not a skinspace maps file: it has no '" + name +
-                                     "' layer (make one with `skinspace invert IMAGE -o maps.exr`)");
+    require_maps_layers(in);
     const int w = in.width(), h = in.height();
     const size_t pixels = size_t(w) * size_t(h);
     const int step = std::max(1, int(std::ceil(std::sqrt(double(pixels) / double(std::max<size_t>(1, max_samples))))));

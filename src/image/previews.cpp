@@ -81,6 +81,20 @@ std::string label(double v) {
 
 }  // namespace
 
+void write_png_rgb8(const std::string& path, int width, int height, const std::vector<uint8_t>& rgb,
+                    const std::string& description) {
+    write_atomically(path, [&](const std::string& tmp) {
+        // OIIO picks the format from the extension: give the temporary a .png name.
+        const std::string tmp_png = tmp + ".png";
+        auto out = OIIO::ImageOutput::create("png");
+        OIIO::ImageSpec spec(width, height, 3, OIIO::TypeDesc::UINT8);
+        if (!description.empty()) spec.attribute("ImageDescription", description);
+        if (!out || !out->open(tmp_png, spec) || !out->write_image(OIIO::TypeDesc::UINT8, rgb.data()) || !out->close())
+            throw std::runtime_error("cannot write '" + path + "': " + (out ? out->geterror() : OIIO::geterror()));
+        std::filesystem::rename(tmp_png, tmp);
+    });
+}
+
 void write_map_previews(const std::string& maps_exr, const std::string& dir) {
     std::error_code ec;
     std::filesystem::create_directories(dir, ec);
@@ -127,18 +141,8 @@ void write_map_previews(const std::string& maps_exr, const std::string& dir) {
         draw_text(img, out_w, out_h, lx, 0, label(hi), scale);
         draw_text(img, out_w, out_h, lx, out_h / 2 - 7 * scale / 2, label(0.5 * (lo + hi)), scale);
         draw_text(img, out_w, out_h, lx, out_h - 7 * scale, label(lo), scale);
-        const std::string path = dir + "/" + name + ".png";
-        write_atomically(path, [&](const std::string& tmp) {
-            // OIIO picks the format from the extension: give the temporary a .png name.
-            const std::string tmp_png = tmp + ".png";
-            auto out = OIIO::ImageOutput::create("png");
-            OIIO::ImageSpec spec(out_w, out_h, 3, OIIO::TypeDesc::UINT8);
-            spec.attribute("ImageDescription", name + ": colour bar from " + label(lo) + " (bottom) to " + label(hi) +
-                                                   " (top), 1st-99th percentile");
-            if (!out || !out->open(tmp_png, spec) || !out->write_image(OIIO::TypeDesc::UINT8, img.data()) || !out->close())
-                throw std::runtime_error("cannot write preview '" + path + "': " + (out ? out->geterror() : OIIO::geterror()));
-            std::filesystem::rename(tmp_png, tmp);
-        });
+        write_png_rgb8(dir + "/" + name + ".png", out_w, out_h, img,
+                       name + ": colour bar from " + label(lo) + " (bottom) to " + label(hi) + " (top), 1st-99th percentile");
     }
 }
 

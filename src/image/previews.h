@@ -5,10 +5,17 @@
 // and high values. For looking at, not for measuring: the EXR holds the numbers.
 // Files: DIR/<layer>.png (e.g. params.melanin.png), written atomically; DIR is created.
 // Throws std::runtime_error naming the file on any read / write error.
+#include <cstdint>
 #include <string>
+#include <vector>
 
 namespace skinspace {
 
 void write_map_previews(const std::string& maps_exr, const std::string& dir);
+
+// An 8-bit RGB PNG (w x h x 3 bytes, interleaved) written atomically; `description` goes into
+// its ImageDescription. Throws naming the path.
+void write_png_rgb8(const std::string& path, int width, int height, const std::vector<uint8_t>& rgb,
+                    const std::string& description = "");
 
 }  // namespace skinspace

@@ -75,10 +75,7 @@ void reconstruct_albedo(const ForwardMap& forward, const std::string& maps_path,
     std::vector<ColorMatcher> lights;
     for (const std::string& name : options.illuminants) lights.emplace_back(wl, load_illuminant(name), load_observer("2"));
     LayeredExrReader in(maps_path);
-    for (const char* name : kParamLayers)
-        if (!in.has_channel(name))
-            throw std::runtime_error("'" + maps_path + "' is not a skinspace maps file: it has no '" + name +
-                                     "' layer (make one with `skinspace invert IMAGE -o maps.exr`)");
+    require_maps_layers(in);
     const bool has_occlusion = in.has_channel(kOcclusionLayer), has_mask = in.has_channel(kMaskLayer);
     const bool has_albedo = in.has_channel(kAlbedoLayers[0]) && in.has_channel(kAlbedoLayers[1]) &&
                             in.has_channel(kAlbedoLayers[2]);

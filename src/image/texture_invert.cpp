@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "color/ocio_convert.h"
+#include "core/checksum.h"
 #include "core/clock.h"
 #include "core/paths.h"
 #include "core/progress.h"
@@ -59,12 +60,6 @@ struct ResidualHistogram {
         return kBins * kBin;
     }
 };
-
-std::string hex64(uint64_t v) {
-    char buf[24];
-    std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
-    return buf;
-}
 
 }  // namespace
 

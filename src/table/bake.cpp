@@ -1,5 +1,7 @@
 #include "table/bake.h"
 
+#include "core/clock.h"
+
 #include <Eigen/Dense>
 #include <chrono>
 #include <cmath>
@@ -32,16 +34,6 @@ namespace fs = std::filesystem;
 // are clamped so the logarithm stays finite.
 constexpr double kLnFloor = 1e-8;
 
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
-std::string utc_now() {
-    std::time_t t = std::time(nullptr);
-    char buf[32];
-    std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
-    return buf;
-}
 
 // The epidermal and dermal absorptions of the grid at one wavelength (index order of Grid).
 void layer_absorptions(const SkinOptics& optics, const Grid& grid, double l, std::vector<double>& epi,
@@ -230,7 +222,7 @@ SkinTable finalize_table(const BakeConfig& c, const std::vector<WavelengthRecord
     p.seed = c.seed;
     p.walks_per_wavelength = c.walks_per_wavelength;
     p.code_version = version_string();
-    p.created_utc = utc_now();
+    p.created_utc = utc_now_iso8601();
     p.boundary = exit_boundary_name(c.model.exit);
     double bias = 0, wall = 0;
     for (auto& r : recs) {
