@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cpuid.h>
 #include <cstdio>
 #include <cstring>
 #include <fcntl.h>
@@ -41,10 +42,23 @@ __attribute__((target("avx,f16c"))) void to_half_f16c(const float* in, half* out
     for (; i < n; ++i) out[i] = half(in[i]);
 }
 
+// CPUID leaf 1 ECX: F16C (bit 29) and AVX (bit 28), with OSXSAVE (bit 27) and the OS saving the
+// YMM state (XCR0 bits 1-2). By hand because clang 14 (the fuzz build) does not know "f16c" in
+// __builtin_cpu_supports.
+bool cpu_has_f16c() {
+    unsigned a = 0, b = 0, c = 0, d = 0;
+    if (!__get_cpuid(1, &a, &b, &c, &d)) return false;
+    constexpr unsigned kOsxsave = 1u << 27, kAvx = 1u << 28, kF16c = 1u << 29;
+    if ((c & (kOsxsave | kAvx | kF16c)) != (kOsxsave | kAvx | kF16c)) return false;
+    unsigned lo = 0, hi = 0;
+    __asm__("xgetbv" : "=a"(lo), "=d"(hi) : "c"(0));
+    return (lo & 6u) == 6u;
+}
+
 }  // namespace
 
 void floats_to_half(const float* in, half* out, size_t n) {
-    static const bool f16c = __builtin_cpu_supports("f16c") && __builtin_cpu_supports("avx");
+    static const bool f16c = cpu_has_f16c();
     if (f16c) {
         to_half_f16c(in, out, n);
         return;

@@ -10,6 +10,7 @@
 #include "color/ciede2000.h"
 #include "color/cielab.h"
 #include "color/srgb.h"
+#include "core/checksum.h"
 
 namespace skinspace {
 
@@ -121,6 +122,23 @@ InverseMap::InverseMap(std::shared_ptr<const ForwardMap> forward, InverseOptions
             m_start_ln_mean.push_back(m);
         }
     m_start_index = std::make_unique<KnnIndex>(std::move(spts));
+    if (m_options.posterior.enabled && m_options.prior.fit_occlusion)
+        m_posterior = std::make_unique<PosteriorStart>(*m_forward, m_options.prior, m_options.posterior);
+}
+
+FitPrior InverseMap::fit_prior(const Eigen::Vector3d& rgb, FitVector& x0, FitVector& sd, bool& anchored) const {
+    anchored = m_posterior && m_posterior->estimate(rgb, x0, &sd);
+    if (anchored) {
+        FitPrior p = m_options.prior;
+        for (int d = 0; d < kParamCount; ++d)
+            p.center_value[d] = warp_inverse(m_forward->table().grid.axes[d].warp, x0[d]);
+        p.weight = m_options.anchor_weight;
+        p.occlusion_center = std::exp(x0[kParamCount]);
+        p.occlusion_weight = m_options.anchor_occlusion_weight;
+        p.staged = false;
+        return p;
+    }
+    return m_options.prior;
 }
 
 InverseResult InverseMap::finish(const Eigen::Vector3d& rgb, const Eigen::Vector3d& lab_target,
@@ -137,9 +155,56 @@ InverseResult InverseMap::finish(const Eigen::Vector3d& rgb, const Eigen::Vector
     return r;
 }
 
+uint64_t InverseMap::identity() const {
+    const InverseOptions& o = m_options;
+    uint64_t h = kFnvOffset;
+    auto add = [&h](const auto& v) { h = fnv1a64(&v, sizeof v, h); };
+    add(kInverseAlgorithmVersion);
+    add(int(o.knn_space));
+    add(o.k);
+    for (double v : o.occlusion_levels) add(v);
+    const FitPrior& p = o.prior;
+    add(p.center_value);
+    add(p.weight);
+    add(p.occlusion_weight);
+    add(p.occlusion_center);
+    add(p.min_occlusion);
+    add(p.fit_occlusion);
+    add(p.staged);
+    add(p.stage_two_de76);
+    add(p.typical_min);
+    add(p.typical_max);
+    add(p.typical_min_occlusion);
+    add(p.outside_weight);
+    add(o.max_iterations);
+    add(o.in_gamut_de00);
+    add(o.fallback_de00);
+    add(o.uncertainty);
+    add(o.uncertainty_de00);
+    const PosteriorOptions& q = o.posterior;
+    add(q.enabled);
+    add(q.samples);
+    add(q.seed);
+    add(q.occlusion_min);
+    add(q.unoccluded_fraction);
+    add(q.chroma_cells);
+    add(q.brightness_cells);
+    add(q.blur_cells);
+    add(q.min_weight);
+    add(o.anchor_weight);
+    add(o.anchor_occlusion_weight);
+    return h;
+}
+
+FitPrior InverseMap::prior_for(const Eigen::Vector3d& rgb) const {
+    FitVector x0, sd;
+    bool anchored = false;
+    return fit_prior(rgb, x0, sd, anchored);
+}
+
 InverseResult InverseMap::invert_from(const Eigen::Vector3d& rgb, const FitVector& x0) const {
     Eigen::Vector3d lab = xyz_to_lab(linear_srgb_to_xyz(rgb), m_forward->white_xyz());
-    FitResult fit = refine_fit(*m_forward, lab, x0, m_options.prior, m_options.max_iterations);
+    FitResult fit = refine_fit(*m_forward, lab, x0, prior_for(rgb), m_options.max_iterations);
     return finish(rgb, lab, fit, true);
 }
 
@@ -182,9 +247,8 @@ void InverseMap::add_uncertainty(const Eigen::Vector3d& xyz_target, const Eigen:
 }
 
 FitVector InverseMap::select_start(const Eigen::Vector3d& rgb, const Eigen::Vector3d& lab_target,
-                                   const size_t* idx, size_t k) const {
+                                   const size_t* idx, size_t k, const FitPrior& prior) const {
     const SkinTable& t = m_forward->table();
-    const FitPrior& prior = m_options.prior;
     double ln_o_min = prior.fit_occlusion ? std::log(prior.min_occlusion) : 0.0;
     double ln_q = rgb.cwiseMax(kLogFloor).array().log().mean();
     FitVector best = FitVector::Zero();
@@ -244,12 +308,18 @@ InverseResult InverseMap::invert(const Eigen::Vector3d& rgb) const {
     }
     Eigen::Vector3d xyz = linear_srgb_to_xyz(rgb);
     Eigen::Vector3d lab = xyz_to_lab(xyz, m_forward->white_xyz());
-    FitResult fit = refine_fit(*m_forward, lab, grid_start(rgb, lab), m_options.prior, m_options.max_iterations);
+    FitVector x0, sd;
+    bool anchored = false;
+    FitPrior prior = fit_prior(rgb, x0, sd, anchored);
+    if (!anchored) x0 = grid_start(rgb, lab);  // no posterior for this colour: the start grid
+    FitResult fit = refine_fit(*m_forward, lab, x0, prior, m_options.max_iterations);
     bool fallback = !(ciede2000(fit.lab, lab) <= m_options.fallback_de00);
     constexpr size_t kMaxK = 64;
     size_t idx[kMaxK];
     size_t k = 0;
-    if (fallback || m_options.uncertainty) {
+    // The posterior's spread is the uncertainty where the anchored fit holds; elsewhere the kNN.
+    const bool posterior_spread = anchored && !fallback;
+    if (fallback || (m_options.uncertainty && !posterior_spread)) {
         Eigen::Vector3f q = feature(rgb);
         float dist_sqr[kMaxK];
         k = m_index->knn(q.data(), std::min<size_t>(size_t(m_options.k), kMaxK), idx, dist_sqr);
@@ -257,13 +327,27 @@ InverseResult InverseMap::invert(const Eigen::Vector3d& rgb) const {
     if (fallback) {
         // The grid start did not reach the colour: start from the best table node
         // (its own eumelanin ratio, oxygenation and thickness), all six free from the start.
-        FitPrior p = m_options.prior;
+        // Same cost function as the first fit, so the lower cost is the better solution.
+        FitPrior p = prior;
         p.staged = false;
-        FitResult f2 = refine_fit(*m_forward, lab, select_start(rgb, lab, idx, k), p, m_options.max_iterations);
+        FitResult f2 = refine_fit(*m_forward, lab, select_start(rgb, lab, idx, k, p), p, m_options.max_iterations);
         if (f2.cost < fit.cost) fit = f2;
     }
     InverseResult r = finish(rgb, lab, fit, true);
-    if (m_options.uncertainty) add_uncertainty(xyz, lab, idx, k, r);
+    if (m_options.uncertainty) {
+        if (posterior_spread) {
+            // Natural units: half the width of the warped mean +- sd interval.
+            for (int d = 0; d < kParamCount; ++d) {
+                Warp w = m_forward->table().grid.axes[d].warp;
+                double lo = std::max(x0[d] - sd[d], m_forward->u_min(d)), hi = std::min(x0[d] + sd[d], m_forward->u_max(d));
+                r.uncertainty[size_t(d)] = 0.5 * std::abs(warp_inverse(w, hi) - warp_inverse(w, lo));
+            }
+            r.occlusion_uncertainty = 0.5 * (std::exp(std::min(x0[kParamCount] + sd[kParamCount], 0.0)) -
+                                             std::exp(x0[kParamCount] - sd[kParamCount]));
+        } else {
+            add_uncertainty(xyz, lab, idx, k, r);
+        }
+    }
     return r;
 }
 

@@ -3,28 +3,37 @@
 // parameters and an occlusion o in (0, 1] with rgb = o * albedo(params).
 //
 // Pipeline per colour:
-//   1. start: the colour's chromaticity (ln RGB minus its mean, blind
-//      to a grey factor) is looked up among a 64 x 64 melanin x blood grid at the prior's
-//      eumelanin ratio, oxygenation and thickness; of its 4 nearest, the one with the least
-//      cost (colour after the closed-form grey factor o = exp(mean ln(rgb / rgb_node)), plus
-//      the prior) is the start. The same lookup for every colour, so the start is a
-//      deterministic function of the chromaticity;
-//   2. bounded Levenberg-Marquardt through the ForwardMap (refine.h), first melanin, blood, o,
-//      then all six, minimising the perceptual error plus the prior that splits melanin from
-//      occlusion (weights, centre and typical-skin wall in InverseOptions::prior);
+//   1. start and anchor: the posterior mean of (u, ln o) given the colour under the typical-skin
+//      prior (posterior_start.h: u uniform over the typical box, o = 1 with probability
+//      options.posterior.unoccluded_fraction, else o ~ U[occlusion_min, 1]), looked up in a
+//      lattice over chromaticity and brightness. The fit's prior is then centred on that mean
+//      (anchor_weight, anchor_occlusion_weight): of the 3-D family of (p, o) that match the
+//      colour it picks the member nearest the posterior mean, so the split of darkening
+//      between melanin and occlusion follows the prior's odds rather than a fixed centre.
+//      Colours the typical prior cannot explain (lips, veins, out-of-gamut input) have no
+//      posterior; they start from a 64 x 64 melanin x blood grid at the prior's centre
+//      (nearest chromaticity, least cost with the closed-form grey factor) under
+//      options.prior;
+//   2. bounded Levenberg-Marquardt through the ForwardMap (refine.h) minimising the perceptual
+//      error plus that prior (prior_for(): the same cost for every fit of the colour);
 //   3. fallback, when that leaves more than fallback_de00 (dE00): exact kNN (KnnIndex) over the
 //      table's node colours in `knn_space` (chroma by default; linear_rgb, log_rgb and lab
 //      enter each node at every occlusion level o * albedo, o in occlusion_levels; the
 //      comparison is in the closing note of issue 4, measured with inverse_closure_tool); of
-//      the k neighbours the one of least cost (as in 1) starts an unstaged fit, and the lower
-//      final cost wins;
-// The kNN also feeds the uncertainty below (when on).
+//      the k neighbours the one of least cost (as in 1) starts an unstaged fit under the same
+//      prior, and the lower final cost wins.
+// Measured on lut/default.h5 (issue 4 note): closure on typical tones median 0.0002 dE00, p99
+// 0.026; o ~ U[0.3, 1]: median |o_est - o| 0.069 against a Bayes floor of 0.058 for RGB input
+// (tools/bench/occlusion_floor_tool), melanin relative error 0.128.
 // Output: parameters, occlusion, residual CIEDE2000 between the fitted and the input colour,
-// in_gamut = (input valid and residual < in_gamut_de00), and per-parameter uncertainty: the
-// spread (weighted standard deviation, natural units) of the k neighbours, each with its
+// in_gamut = (input valid and residual < in_gamut_de00), and per-parameter uncertainty (natural
+// units): where the colour has a posterior and the anchored fit holds, the posterior standard
+// deviation (half the width of the mean +- sd interval mapped from the warped axis): how far the
+// parameter ranges over the family of solutions that match the colour, under the prior.
+// Elsewhere the spread (weighted standard deviation) of the k nearest table nodes, each with its
 // best grey factor o* = clamp(Y_input / Y_node, o_min, 1), weighted by
-// exp(-dE00^2 / (2 uncertainty_de00^2)): how much the parameter can change among colours
-// within ~1 dE00 of the input. Where melanin and occlusion trade off, both spreads are large.
+// exp(-dE00^2 / (2 uncertainty_de00^2)). Where melanin and occlusion trade off, both spreads
+// are large.
 //
 // Bad input: any channel NaN / Inf -> prior centre, o = 1, residual = kInvalidResidual (finite),
 // in_gamut 0. Negative or zero channels are fitted (floored at 1e-6 for the kNN feature) but
@@ -45,6 +54,7 @@
 
 #include "forward/forward_map.h"
 #include "inverse/knn_index.h"
+#include "inverse/posterior_start.h"
 #include "inverse/refine.h"
 
 namespace skinspace {
@@ -54,7 +64,9 @@ enum class KnnSpace { linear_rgb, log_rgb, lab, chroma };
 KnnSpace parse_knn_space(const std::string& name);
 const char* knn_space_name(KnnSpace s);
 
-constexpr double kInvalidResidual = 1000.0;  // residual reported for a non-finite input
+constexpr double kInvalidResidual = 1000.0;
+// Bumped whenever the inverse's results change for the same options (2: posterior start).
+constexpr int kInverseAlgorithmVersion = 2;  // residual reported for a non-finite input
 
 struct InverseOptions {
     KnnSpace knn_space = KnnSpace::chroma;
@@ -68,6 +80,12 @@ struct InverseOptions {
     double fallback_de00 = 0.3;
     bool uncertainty = true;
     double uncertainty_de00 = 1.0;
+    // The posterior-mean start (posterior_start.h) and how strongly the fit is anchored to it:
+    // the prior's centre becomes the colour's posterior mean, with these weights (dE^2 per
+    // span^2; per unit (ln o)^2 for occlusion) in place of prior.weight / occlusion_weight.
+    PosteriorOptions posterior;
+    std::array<double, kParamCount> anchor_weight = {0.3, 0.3, 0.3, 0.3, 0.3};
+    double anchor_occlusion_weight = 0.1;
 };
 
 struct InverseResult {
@@ -83,7 +101,12 @@ class InverseMap {
 public:
     InverseMap(std::shared_ptr<const ForwardMap> forward, InverseOptions options = {});
 
+    // FNV-1a 64 over kInverseAlgorithmVersion and every option that changes a result: what an
+    // RGB cache records so that a cache solved by another inverse is rebuilt, not reused.
+    uint64_t identity() const;
+
     const ForwardMap& forward() const { return *m_forward; }
+    const std::shared_ptr<const ForwardMap>& forward_ptr() const { return m_forward; }
     const InverseOptions& options() const { return m_options; }
     const KnnIndex& index() const { return *m_index; }
     // Index point i -> (node, occlusion level index).
@@ -95,7 +118,12 @@ public:
     Eigen::Vector3f feature(const Eigen::Vector3d& rgb_linear) const;
 
     InverseResult invert(const Eigen::Vector3d& rgb_linear) const;
-    // Fit only (no kNN): from a start x0 (warped coordinates, ln o).
+    // The fit's cost for a colour: options().prior, anchored at the colour's posterior mean
+    // (centre = that mean, weights anchor_weight / anchor_occlusion_weight, not staged) where it
+    // has one. Every fit of the colour (invert, invert_from, the RGB cache's continuation) uses
+    // it, so their costs compare.
+    FitPrior prior_for(const Eigen::Vector3d& rgb_linear) const;
+    // Fit only (no kNN): from a start x0 (warped coordinates, ln o), under prior_for(rgb).
     InverseResult invert_from(const Eigen::Vector3d& rgb_linear, const FitVector& x0) const;
     // rgb: n x 3 linear sRGB, row-major.
     void invert_batch(const float* rgb, size_t n, InverseResult* out) const;
@@ -103,15 +131,20 @@ public:
 private:
     InverseResult finish(const Eigen::Vector3d& rgb, const Eigen::Vector3d& lab_target,
                          const FitResult& fit, bool valid) const;
+    // The fit's prior for a colour: anchored at its posterior mean (x0 = that mean, staged off)
+    // where it has one (anchored = true), else options().prior (x0 untouched).
+    // sd: the posterior's spread.
+    FitPrior fit_prior(const Eigen::Vector3d& rgb, FitVector& x0, FitVector& sd, bool& anchored) const;
     FitVector grid_start(const Eigen::Vector3d& rgb, const Eigen::Vector3d& lab_target) const;
     FitVector select_start(const Eigen::Vector3d& rgb, const Eigen::Vector3d& lab_target, const size_t* idx,
-                           size_t k) const;
+                           size_t k, const FitPrior& prior) const;
     void add_uncertainty(const Eigen::Vector3d& xyz_target, const Eigen::Vector3d& lab_target,
                          const size_t* idx, size_t k, InverseResult& r) const;
 
     std::shared_ptr<const ForwardMap> m_forward;
     InverseOptions m_options;
     std::unique_ptr<KnnIndex> m_index;
+    std::unique_ptr<PosteriorStart> m_posterior;  // null when options.posterior.enabled is off
     std::vector<WarpedParams> m_node_u;  // warped coordinates per node
     std::vector<float> m_node_ln_mean;   // mean ln linear sRGB channel per node
     std::vector<double> m_node_value;    // natural parameter values per node (N x 5)

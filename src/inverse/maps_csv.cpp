@@ -184,16 +184,23 @@ std::string invert_csv(const InverseMap& inverse, const RgbCache& cache, CacheRe
 
 RgbCache load_or_build_cache(const InverseMap& inverse, const std::string& table_path) {
     const std::string p = cache_path_for(table_path.empty() ? default_table_path() : table_path);
-    if (std::filesystem::exists(p)) return RgbCache::load(p, inverse.forward().table());
+    std::string why = "no RGB cache";
+    if (std::filesystem::exists(p)) {
+        try {
+            return RgbCache::load(p, inverse.forward().table(), &inverse);
+        } catch (const std::exception& e) {
+            why = std::string("the RGB cache cannot be used (") + e.what() + ")";
+        }
+    }
     // A one-off cache for one CSV: coarse and without continuation passes, so it costs seconds;
     // the refinement of untrusted cells keeps the output accurate.
     RgbCacheOptions o;
     o.resolution = 32;
     o.continuation_passes = 0;
     std::fprintf(stderr,
-                 "skinspace: note: no RGB cache '%s'; building a coarse one (%d^3) in memory (build and save "
+                 "skinspace: note: %s: '%s'; building a coarse one (%d^3) in memory (build and save "
                  "the full one with `skinspace build-cache%s%s`)\n",
-                 p.c_str(), o.resolution, table_path.empty() ? "" : " --table ", table_path.c_str());
+                 why.c_str(), p.c_str(), o.resolution, table_path.empty() ? "" : " --table ", table_path.c_str());
     return RgbCache::build(inverse, o);
 }
 
@@ -239,7 +246,7 @@ RgbCache load_or_build_full_cache(const InverseMap& inverse, const std::string& 
     std::string why = "there is none";
     if (std::filesystem::exists(p)) {
         try {
-            return RgbCache::load(p, inverse.forward().table());
+            return RgbCache::load(p, inverse.forward().table(), &inverse);
         } catch (const std::exception& e) {
             why = std::string("it cannot be used (") + e.what() + ")";
         }

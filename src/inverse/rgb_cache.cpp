@@ -226,6 +226,7 @@ RgbCache RgbCache::build(const InverseMap& inverse, const RgbCacheOptions& opt) 
     c.m_min_occlusion = opt.min_occlusion;
     c.m_in_gamut_de00 = inverse.options().in_gamut_de00;
     c.m_table_id = table_identity(t);
+    c.m_inverse_id = inverse.identity();
     c.m_table_created = t.provenance.created_utc;
     for (int d = 0; d < kParamCount; ++d) c.m_warp[d] = t.grid.axes[d].warp;
 
@@ -331,6 +332,7 @@ void RgbCache::continuation(const InverseMap& inverse, const std::vector<size_t>
             const long idx[3] = {iw, ic1, ic2};
             const Eigen::Vector3d rgb = point_rgb(size_t(p));
             const Eigen::Vector3d lab = xyz_to_lab(linear_srgb_to_xyz(rgb), forward.white_xyz());
+            const FitPrior prior = inverse.prior_for(rgb);
             FitResult best;
             best.cost = INFINITY;
             int best_j = -1;
@@ -345,7 +347,7 @@ void RgbCache::continuation(const InverseMap& inverse, const std::vector<size_t>
                 if (xq[7] <= 0) continue;
                 FitVector x0;
                 for (int k = 0; k < kFitDims; ++k) x0[k] = double(xq[k]);
-                FitResult f = refine_fit(forward, lab, x0, io.prior, io.max_iterations);
+                FitResult f = refine_fit(forward, lab, x0, prior, io.max_iterations);
                 // Strictly lower by a margin, so ties keep the point's own solution.
                 if (f.cost < best.cost - (j >= 0 ? 1e-9 : 0.0)) {
                     best = f;
@@ -425,6 +427,7 @@ void RgbCache::save(const std::string& path) const {
     w.put(m_in_gamut_de00);
     for (Warp x : m_warp) w.put(uint8_t(x));
     w.put(m_table_id);
+    w.put(m_inverse_id);
     w.put(uint32_t(m_table_created.size()));
     w.put_bytes(m_table_created.data(), m_table_created.size());
     w.put(uint64_t(m_x.size()));
@@ -435,7 +438,7 @@ void RgbCache::save(const std::string& path) const {
     write_file_atomically(path, w.str());
 }
 
-RgbCache RgbCache::load(const std::string& path, const SkinTable& table) {
+RgbCache RgbCache::load(const std::string& path, const SkinTable& table, const InverseMap* inverse) {
     std::ifstream in(path, std::ios::binary);
     if (!in) throw std::runtime_error(path + ": cannot open the RGB cache; build it with `skinspace build-cache`");
     std::stringstream ss;
@@ -470,6 +473,7 @@ RgbCache RgbCache::load(const std::string& path, const SkinTable& table) {
     c.m_in_gamut_de00 = r.get<double>();
     for (Warp& x : c.m_warp) x = Warp(r.get<uint8_t>());
     c.m_table_id = r.get<uint64_t>();
+    c.m_inverse_id = r.get<uint64_t>();
     c.m_table_created.resize(r.get<uint32_t>());
     r.get_bytes(c.m_table_created.data(), c.m_table_created.size());
     const uint64_t nx = r.get<uint64_t>(), na = r.get<uint64_t>();
@@ -490,6 +494,10 @@ RgbCache RgbCache::load(const std::string& path, const SkinTable& table) {
     for (int d = 0; d < kParamCount; ++d)
         if (c.m_warp[d] != table.grid.axes[d].warp)
             throw std::runtime_error(path + ": RGB cache warps differ from the table's" + rebuild);
+    if (inverse && inverse->identity() != c.m_inverse_id)
+        throw std::runtime_error(path + ": this RGB cache was solved by another inverse (cache: inverse id " +
+                                 hex64(c.m_inverse_id) + ", this one: " + hex64(inverse->identity()) +
+                                 ", e.g. an older skinspace or other fit options)" + rebuild);
     c.init_derived();
     return c;
 }

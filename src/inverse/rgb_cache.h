@@ -35,9 +35,9 @@
 // File (`<table>.cache` by default, cache_path_for()): little-endian binary, magic "SKRGBCCH",
 // format version, sizes of the stored types, the lattice, the identity of the table it was
 // built from (table_identity(): FNV-1a over the grid, wavelengths and node colours) and its
-// created_utc, min_occlusion and in_gamut_de00, the data, then an FNV-1a 64 checksum of all
-// preceding bytes. (The InverseOptions used to solve it are not recorded: build with the ones
-// you invert with; the CLI always uses the defaults.)
+// created_utc, the identity of the inverse that solved it (InverseMap::identity(): algorithm
+// version and options), min_occlusion and in_gamut_de00, the data, then an FNV-1a 64 checksum
+// of all preceding bytes.
 // Written atomically. load() refuses a wrong magic / version / size, a checksum mismatch and a
 // cache built from another table, each with a message naming the file and what to do.
 //
@@ -52,7 +52,7 @@
 
 namespace skinspace {
 
-constexpr int kRgbCacheFormatVersion = 1;
+constexpr int kRgbCacheFormatVersion = 2;  // 2: records the inverse identity
 
 // FNV-1a 64 over a table's grid description, wavelengths and node XYZ (what the forward map's
 // colours, hence the inverse, depend on), seeded with its provenance seed and created_utc.
@@ -90,13 +90,14 @@ public:
     // resolution (< 4 or > 512) or min_occlusion outside (0, 1].
     static RgbCache build(const InverseMap& inverse, const RgbCacheOptions& options = {});
     // Throws std::runtime_error naming the path: unreadable, not a cache, version / size
-    // mismatch, checksum mismatch, or built from another table than `table` (rebuild with
-    // `skinspace build-cache`).
-    static RgbCache load(const std::string& path, const SkinTable& table);
+    // mismatch, checksum mismatch, built from another table than `table`, or (with `inverse`)
+    // solved by another inverse algorithm or options (rebuild with `skinspace build-cache`).
+    static RgbCache load(const std::string& path, const SkinTable& table, const InverseMap* inverse = nullptr);
     void save(const std::string& path) const;  // atomic
 
     int resolution() const { return m_n; }
     uint64_t table_id() const { return m_table_id; }
+    uint64_t inverse_id() const { return m_inverse_id; }
     size_t points() const { return m_x.size() / kStride; }
     size_t solved_points() const;
     double in_gamut_de00() const { return m_in_gamut_de00; }
@@ -143,6 +144,7 @@ private:
     double m_min_occlusion = 0.2;
     double m_in_gamut_de00 = 1.0;
     uint64_t m_table_id = 0;
+    uint64_t m_inverse_id = 0;
     std::string m_table_created;
     std::array<Warp, kParamCount> m_warp{};
     float m_minf[3] = {0, 0, 0}, m_inv_stepf[3] = {1, 1, 1};

@@ -12,11 +12,12 @@ namespace {
 // The issue's figure for the demo.
 constexpr double kDemoClosureMedianDe00 = 0.1;
 // Regression bounds on the recovery errors (median |err|), about 1.5x what this test measured
-// when written (256 px face, 32^3 cache without continuation; the CLI's 64^3 cache does
-// better): melanin 0.0067, eumelanin 0.012, blood 0.0015, oxygenation 0.013, thickness 14 um,
-// occlusion 0.11. Occlusion and thickness are the weakly identifiable ones (issue 4 notes:
-// the prior splits melanin from occlusion); these bounds catch regressions, not targets.
-constexpr double kMedianAbsBound[6] = {0.010, 0.018, 0.0025, 0.02, 21, 0.17};
+// with the posterior-mean start (256 px face, 32^3 cache without continuation; the CLI's 64^3
+// cache does better): melanin 0.0035, eumelanin 0.0032, blood 0.00089, oxygenation 0.0085,
+// thickness 10.0 um, occlusion 0.064 (before it, with a fixed prior centre: 0.0067, 0.012,
+// 0.0015, 0.013, 14 um, 0.11). Occlusion and thickness are the weakly identifiable ones (issue 4
+// notes); these bounds catch regressions, not targets.
+constexpr double kMedianAbsBound[6] = {0.0055, 0.005, 0.0014, 0.013, 15, 0.097};
 
 TEST(Demo, RecoversEveryMapWithinBoundsOnTheDefaultTable) {
     testing::TempDir dir;

@@ -115,6 +115,24 @@ TEST(RgbCache, SaveLoadRoundTrip) {
     }
 }
 
+TEST(RgbCache, RefusesACacheSolvedByAnotherInverse) {
+    testing::TempDir dir;
+    const std::string p = dir.file("t.cache");
+    cache().save(p);
+    EXPECT_EQ(RgbCache::load(p, inverse().forward().table(), &inverse()).inverse_id(), inverse().identity());
+    InverseOptions o;
+    o.posterior.unoccluded_fraction = 0.25;  // another prior: other solutions
+    InverseMap other(inverse().forward_ptr(), o);
+    EXPECT_NE(other.identity(), inverse().identity());
+    try {
+        RgbCache::load(p, other.forward().table(), &other);
+        FAIL() << "loaded a cache solved by another inverse";
+    } catch (const std::runtime_error& e) {
+        EXPECT_NE(std::string(e.what()).find("solved by another inverse"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("skinspace build-cache"), std::string::npos) << e.what();
+    }
+}
+
 TEST(RgbCache, RefusesAnotherTable) {
     testing::TempDir dir;
     const std::string p = dir.file("t.cache");

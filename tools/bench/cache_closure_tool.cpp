@@ -58,7 +58,13 @@ int main(int argc, char** argv) try {
     const ForwardMap& f = inv.forward();
     auto t0 = std::chrono::steady_clock::now();
     RgbCache cache = [&] {
-        if (!resolution && std::filesystem::exists(cache_file)) return RgbCache::load(cache_file, f.table());
+        if (!resolution && std::filesystem::exists(cache_file)) {
+            try {
+                return RgbCache::load(cache_file, f.table(), &inv);
+            } catch (const std::exception& e) {
+                std::printf("cache %s not used: %s\n", cache_file.c_str(), e.what());
+            }
+        }
         RgbCacheOptions o;
         if (resolution) o.resolution = resolution;
         return RgbCache::build(inv, o);

@@ -38,7 +38,13 @@ const InverseMap& inverse() {
 const RgbCache& cache() {
     static RgbCache c = [] {
         const std::string p = cache_path_for(table_path());
-        if (std::filesystem::exists(p)) return RgbCache::load(p, inverse().forward().table());
+        if (std::filesystem::exists(p)) {
+            try {
+                return RgbCache::load(p, inverse().forward().table(), &inverse());
+            } catch (const std::exception&) {
+                // stale (another table or inverse): build one below
+            }
+        }
         RgbCacheOptions o;
         const char* r = std::getenv("SKINSPACE_BENCH_CACHE_RESOLUTION");
         o.resolution = r ? std::atoi(r) : 32;
