@@ -131,34 +131,42 @@ Eigen::Vector3d ForwardMap::xyz_warped(const WarpedParams& u_in,
     WarpedParams u = u_in;
     clamp_warped(u);
     Cell cell = locate(u);
-    double v[3] = {0, 0, 0};
-    double dv[kParamCount][3] = {};
+    // Collapse the 32 corners one axis at a time (axis d = bit d of the corner index): each
+    // pass lerps pairs along its axis, keeps their difference as the derivative along it and
+    // lerps the derivatives of the axes already collapsed. 57 lerps of 3 values with the
+    // Jacobian instead of 32 x 5 products per corner (the LM fit's inner loop).
+    double V[32][3];
+    double D[kParamCount][16][3];
     const float* base = &m_color[4 * cell.base];
     for (int c = 0; c < 32; ++c) {
-        double a[kParamCount];
-        for (int d = 0; d < kParamCount; ++d) a[d] = (c >> d & 1) ? cell.f[d] : 1.0 - cell.f[d];
         const float* node = base + 4 * m_corner_offset[c];
-        double w = a[0] * a[1] * a[2] * a[3] * a[4];
-        for (int k = 0; k < 3; ++k) v[k] += w * node[k];
-        if (jac) {
-            // d w / d f_d = product of the other four factors, signed by the corner's side.
-            double prefix[kParamCount + 1], suffix[kParamCount + 1];
-            prefix[0] = 1;
-            suffix[kParamCount] = 1;
-            for (int d = 0; d < kParamCount; ++d) prefix[d + 1] = prefix[d] * a[d];
-            for (int d = kParamCount - 1; d >= 0; --d) suffix[d] = suffix[d + 1] * a[d];
-            for (int d = 0; d < kParamCount; ++d) {
-                double g = prefix[d] * suffix[d + 1] * ((c >> d & 1) ? 1.0 : -1.0);
-                for (int k = 0; k < 3; ++k) dv[d][k] += g * node[k];
+        for (int k = 0; k < 3; ++k) V[c][k] = node[k];
+    }
+    int n = 32;
+    for (int d = 0; d < kParamCount; ++d) {
+        const double f = cell.f[d];
+        n /= 2;
+        for (int i = 0; i < n; ++i) {
+            for (int k = 0; k < 3; ++k) {
+                const double lo = V[2 * i][k], diff = V[2 * i + 1][k] - lo;
+                V[i][k] = lo + f * diff;
+                if (jac) D[d][i][k] = diff;
             }
+            if (jac)
+                for (int p = 0; p < d; ++p)
+                    for (int k = 0; k < 3; ++k) {
+                        const double lo = D[p][2 * i][k];
+                        D[p][i][k] = lo + f * (D[p][2 * i + 1][k] - lo);
+                    }
         }
     }
+    const double* v = V[0];
     Eigen::Vector3d xyz(v[0], v[1], v[2]);
     if (m_interpolation == ColorInterpolation::log_xyz) xyz = xyz.array().exp();
     if (jac) {
         for (int d = 0; d < kParamCount; ++d)
             for (int k = 0; k < 3; ++k) {
-                double g = dv[d][k] / m_step[d];
+                double g = D[d][0][k] / m_step[d];
                 (*jac)(k, d) = m_interpolation == ColorInterpolation::log_xyz ? g * xyz[k] : g;
             }
     }

@@ -184,12 +184,127 @@ struct LayeredExrReader::Impl {
     std::unique_ptr<Imf::InputFile> file;
 };
 
+namespace {
+
+// Bytes OpenEXR 3.1 reads for a value of a fixed-size attribute type (whatever the size field
+// says); 0 for the types it reads by their size field (string, stringvector, floatvector,
+// opaque ones) and for chlist / preview (handled by check_exr_header).
+int fixed_attribute_size(const std::string& t) {
+    static const std::pair<const char*, int> kSizes[] = {
+        {"box2i", 16}, {"box2f", 16}, {"chromaticities", 32}, {"compression", 1}, {"double", 8}, {"envmap", 1},
+        {"float", 4}, {"int", 4}, {"keycode", 28}, {"lineOrder", 1}, {"m33f", 36}, {"m33d", 72}, {"m44f", 64},
+        {"m44d", 128}, {"rational", 8}, {"tiledesc", 9}, {"timecode", 8}, {"v2i", 8}, {"v2f", 8}, {"v2d", 16},
+        {"v3i", 12}, {"v3f", 12}, {"v3d", 24}, {"deepImageState", 1}};
+    for (const auto& [name, bytes] : kSizes)
+        if (t == name) return bytes;
+    return 0;
+}
+
+// Walks the attribute list of an EXR file's header(s) before OpenEXR sees it, and refuses one
+// whose declared sizes cannot fit in the file. OpenEXR 3.1 allocates what an attribute or a
+// data window declares before reading it, so a 4 KB file can ask for gigabytes (found by the
+// image_input fuzz target: an opaque attribute of 1.8 GB); a real file always holds what its
+// header declares. Layout: magic, version (bit 12: multi-part), then per header
+// `name\0 type\0 int32 size, value` until an empty name; a multi-part file ends its list of
+// headers with one more empty name.
+void check_exr_header(const std::string& path) {
+    std::ifstream in(path, std::ios::binary | std::ios::ate);
+    if (!in) throw std::runtime_error("cannot read '" + path + "': " + std::strerror(errno));
+    const long long file_size = in.tellg();
+    in.seekg(0);
+    auto fail = [&](const std::string& why) {
+        throw std::runtime_error("'" + path + "' is a damaged or truncated EXR: " + why);
+    };
+    unsigned char head[8];
+    if (!in.read(reinterpret_cast<char*>(head), 8)) fail("shorter than its 8-byte preamble");
+    const uint32_t version = uint32_t(head[4]) | uint32_t(head[5]) << 8 | uint32_t(head[6]) << 16 | uint32_t(head[7]) << 24;
+    const bool multipart = version & 0x1000;
+    auto read_string = [&](std::string& out) {
+        out.clear();
+        for (char c; in.get(c);) {
+            if (c == '\0') return true;
+            if (out.size() >= 255) fail("an attribute name or type longer than 255 bytes");
+            out += c;
+        }
+        return false;
+    };
+    constexpr int kMaxAttributes = 4096, kMaxParts = 4096;
+    for (int part = 0; part < kMaxParts; ++part) {
+        std::string name, type;
+        int attributes = 0;
+        long long data_lines = 0;
+        for (;; ++attributes) {
+            if (!read_string(name)) fail("the header ends before its terminator");
+            if (name.empty()) break;
+            if (attributes >= kMaxAttributes) fail("more than " + std::to_string(kMaxAttributes) + " attributes");
+            if (!read_string(type)) fail("attribute '" + name + "' has no type");
+            unsigned char sz[4];
+            if (!in.read(reinterpret_cast<char*>(sz), 4)) fail("attribute '" + name + "' has no size");
+            const int32_t size = int32_t(uint32_t(sz[0]) | uint32_t(sz[1]) << 8 | uint32_t(sz[2]) << 16 | uint32_t(sz[3]) << 24);
+            const long long pos = in.tellg();
+            const long long remain = file_size - pos;
+            if (size < 0 || size > remain)
+                fail("attribute '" + name + "' (" + type + ") declares " + std::to_string(size) + " bytes but " +
+                     std::to_string(remain) + " remain in the file");
+            // Consume the value as OpenEXR's reader does (it trusts the type, not `size`, for
+            // the types below), so the next attribute is found where OpenEXR will look for it.
+            const int fixed = fixed_attribute_size(type);
+            if (type == "chlist") {
+                // Entries `name\0` + 16 bytes until an empty name.
+                std::string ch;
+                for (int c = 0;; ++c) {
+                    if (c > kMaxAttributes) fail("a channel list of more than " + std::to_string(kMaxAttributes) + " channels");
+                    if (!read_string(ch)) fail("the channel list ends early");
+                    if (ch.empty()) break;
+                    in.seekg(16, std::ios::cur);
+                }
+            } else if (type == "preview") {
+                unsigned char wh[8];
+                if (!in.read(reinterpret_cast<char*>(wh), 8)) fail("the preview image ends early");
+                const long long w = int32_t(uint32_t(wh[0]) | uint32_t(wh[1]) << 8 | uint32_t(wh[2]) << 16 | uint32_t(wh[3]) << 24);
+                const long long h = int32_t(uint32_t(wh[4]) | uint32_t(wh[5]) << 8 | uint32_t(wh[6]) << 16 | uint32_t(wh[7]) << 24);
+                if (w < 0 || h < 0 || (w > 0 && h > (remain - 8) / 4 / w))
+                    fail("a preview image of " + std::to_string(w) + " x " + std::to_string(h) +
+                         " pixels does not fit in the file");
+                in.seekg(4 * w * h, std::ios::cur);
+            } else if (type == "box2i" && name == "dataWindow") {
+                unsigned char b[16];
+                if (!in.read(reinterpret_cast<char*>(b), 16)) fail("the data window ends early");
+                auto i32 = [&b](int k) {
+                    return int32_t(uint32_t(b[4 * k]) | uint32_t(b[4 * k + 1]) << 8 | uint32_t(b[4 * k + 2]) << 16 |
+                                   uint32_t(b[4 * k + 3]) << 24);
+                };
+                data_lines = (long long)i32(3) - (long long)i32(1) + 1;
+            } else if (fixed > 0) {
+                in.seekg(fixed, std::ios::cur);
+            } else {
+                in.seekg(size, std::ios::cur);  // string, vectors, opaque: exactly `size` bytes
+            }
+            if (!in) fail("attribute '" + name + "' runs past the end of the file");
+        }
+        // The chunk offset table holds >= 1 entry (8 bytes) per 256 scan lines (the largest
+        // block of any compression) or per tile row: a file smaller than that is truncated.
+        if (data_lines > 0 && (data_lines / 256) * 8 > file_size)
+            fail("its data window has " + std::to_string(data_lines) + " lines, more than a " +
+                 std::to_string(file_size) + "-byte file can index");
+        if (!multipart) return;
+        // Multi-part: an empty header (a lone terminator) ends the list.
+        const int next = in.peek();
+        if (next == std::char_traits<char>::eof()) fail("the list of part headers is not terminated");
+        if (next == 0) return;
+    }
+    fail("more than " + std::to_string(kMaxParts) + " parts");
+}
+
+}  // namespace
+
 LayeredExrReader::LayeredExrReader(const std::string& path) : m_impl(std::make_unique<Impl>()), m_path(path) {
     {
         std::ifstream probe(path, std::ios::binary);
         if (!probe) throw std::runtime_error("cannot read '" + path + "': " + std::strerror(errno));
     }
     if (!is_exr_file(path)) throw std::runtime_error("'" + path + "' is not an OpenEXR file (wrong magic number)");
+    check_exr_header(path);
     try {
         m_impl->file = std::make_unique<Imf::InputFile>(path.c_str(), Imf::globalThreadCount());
     } catch (const std::exception& e) {

@@ -93,10 +93,23 @@ public:
         m_path = path;
         OIIO::ImageSpec config;
         config.attribute("oiio:UnassociatedAlpha", 1);  // never premultiply alpha into colour
-        m_in = OIIO::ImageInput::open(path, &config);
-        if (!m_in) {
-            std::string why = OIIO::geterror();
-            throw std::runtime_error("cannot read image '" + path + "': " + (why.empty() ? "unsupported or damaged file" : why));
+        // Only PNG, JPEG or TIFF readers (OpenImageIO picks one by extension, then by content),
+        // chosen before any is opened: some others (WebP) decode the whole image on open -
+        // minutes for a small damaged file declaring 16k x 16k pixels (found by the image_input
+        // fuzz target).
+        m_in = OIIO::ImageInput::create(path, false);
+        const std::string format = m_in ? m_in->format_name() : "";
+        if (format != "png" && format != "jpeg" && format != "tiff")
+            throw std::runtime_error("cannot read image '" + path + "': " +
+                                     (format.empty() ? "unknown file extension" : "format '" + format + "' is not supported") +
+                                     "; give an EXR, PNG, JPEG or TIFF file (.exr, .png, .jpg / .jpeg, .tif / .tiff)");
+        OIIO::ImageSpec spec_read;
+        if (!m_in->open(path, spec_read, config)) {
+            std::string why = m_in->geterror();
+            if (why.empty()) why = OIIO::geterror();
+            m_in.reset();
+            throw std::runtime_error("cannot read image '" + path + "' as " + format + ": " +
+                                     (why.empty() ? "damaged file or another format than its extension says" : why));
         }
         const OIIO::ImageSpec& spec = m_in->spec();
         m_width = spec.width;

@@ -185,5 +185,54 @@ TEST(ExrLayers, TruncatedAndForeignFilesNameTheFile) {
     EXPECT_THROW(LayeredExrReader{dir.file("missing.exr")}, std::runtime_error);
 }
 
+// A header that declares more than the file holds is refused before OpenEXR allocates what it
+// declares (the image_input fuzz target found OpenEXR 3.1 allocating 1.8 GB for a 4 KB file;
+// its input is tests/fuzz/image_input/regressions/oom-*).
+TEST(ExrLayers, HeaderSizesBeyondTheFileAreRefusedBeforeAllocation) {
+    testing::TempDir dir;
+    const std::string good = dir.file("g.exr");
+    {
+        std::vector<float> a(16 * 16, 0.5f);
+        LayeredExrWriter wr(good, {0, 0, 15, 15}, {{"R"}});
+        wr.write_rows(16, {a.data()});
+        wr.commit();
+    }
+    std::string bytes;
+    {
+        std::ifstream in(good, std::ios::binary);
+        bytes.assign(std::istreambuf_iterator<char>(in), {});
+    }
+    auto expect_refused = [&](const std::string& content, const char* what) {
+        const std::string p = dir.file("bad.exr");
+        std::ofstream(p, std::ios::binary) << content;
+        try {
+            LayeredExrReader rd(p);
+            ADD_FAILURE() << "read a file whose " << what;
+        } catch (const std::runtime_error& e) {
+            EXPECT_NE(std::string(e.what()).find("bad.exr"), std::string::npos) << e.what();
+            EXPECT_NE(std::string(e.what()).find("damaged or truncated EXR"), std::string::npos) << e.what();
+        }
+    };
+    // An opaque attribute of 0x70000000 bytes first in the header.
+    std::string huge = bytes.substr(0, 8) + std::string("junk\0opaque\0", 12) + std::string("\x00\x00\x00\x70", 4) +
+                       bytes.substr(8);
+    expect_refused(huge, "attribute is larger than the file");
+    // A negative size.
+    std::string neg = bytes.substr(0, 8) + std::string("junk\0opaque\0", 12) + std::string("\xff\xff\xff\xff", 4) +
+                      bytes.substr(8);
+    expect_refused(neg, "attribute size is negative");
+    // A data window of 2^30 lines in a file of a few hundred bytes.
+    const size_t dw = bytes.find("dataWindow");
+    ASSERT_NE(dw, std::string::npos);
+    std::string tall = bytes;
+    const size_t ymax = dw + std::strlen("dataWindow") + 1 + std::strlen("box2i") + 1 + 4 + 12;
+    tall[ymax + 3] = 0x40;  // yMax = 0x4000000f
+    expect_refused(tall, "data window cannot be indexed");
+    // The header cut inside its attribute list.
+    expect_refused(bytes.substr(0, 40), "header ends early");
+    // The original still reads.
+    EXPECT_NO_THROW(LayeredExrReader{good});
+}
+
 }  // namespace
 }  // namespace skinspace

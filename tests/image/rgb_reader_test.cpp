@@ -118,6 +118,28 @@ TEST(RgbReader, ExrLayersAreChosenByNameAndDataWindowsRespected) {
     EXPECT_THROW(open_rgb_image(path, "beauty"), std::runtime_error);
 }
 
+// Only the documented formats: OpenImageIO picks the reader (by extension, then by content),
+// and anything but PNG, JPEG or TIFF is refused before it is opened (the image_input fuzz
+// target found a WebP declaring 16k x 16k pixels that its reader decoded on open for minutes).
+TEST(RgbReader, OnlyExrPngJpegTiffAreRead) {
+    testing::TempDir dir;
+    const std::string png = dir.file("a.png");
+    write_oiio(png, 8, 8, 3, OIIO::TypeDesc::UINT8, [](int x, int y, int c) { return ramp(x, y, c); });
+    const std::string bmp = dir.file("b.bmp");
+    write_oiio(bmp, 8, 8, 3, OIIO::TypeDesc::UINT8, [](int x, int y, int c) { return ramp(x, y, c); });
+    const std::string bmp_as_png = dir.file("b.png");
+    std::filesystem::copy_file(bmp, bmp_as_png);
+    for (const std::string& path : {bmp, bmp_as_png}) {
+        try {
+            open_rgb_image(path);
+            FAIL() << "read a BMP: " << path;
+        } catch (const std::runtime_error& e) {
+            EXPECT_NE(std::string(e.what()).find("give an EXR, PNG, JPEG or TIFF"), std::string::npos) << e.what();
+        }
+    }
+    EXPECT_NO_THROW(open_rgb_image(png));
+}
+
 TEST(RgbReader, TooFewChannelsEmptyAndMissingFilesAreClearErrors) {
     testing::TempDir dir;
     const std::string grey = dir.file("grey.png");

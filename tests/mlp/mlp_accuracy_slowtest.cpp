@@ -137,7 +137,12 @@ TEST(MlpAccuracy, RampIsSmootherThanFlann) {
     EXPECT_LT(tv(mf, true), tv(flann, true));
 }
 
-TEST(MlpAccuracy, DemoTextureIsSmootherThanFlannAtEqualClosure) {
+// Since the posterior-mean start (issue 4) the FLANN path is as smooth as the fit from the MLP
+// start on the demo face (TV/pixel melanin / blood, measured: truth 0.00551 / 0.000453, flann
+// 0.00539 / 0.000544, mlp+fit 0.00538 / 0.000550), and its closure is better (p99 0.0002 vs
+// 0.0013). The MLP's smoothness advantage stays on the ramp (test above). This test keeps the
+// fit from the MLP start within 2 % of the FLANN path's TV and inside the issue's closure.
+TEST(MlpAccuracy, DemoTextureFitFromTheMlpIsAsSmoothAsFlann) {
     const ForwardMap& f = inverse().forward();
     constexpr int kSize = 256;
     const FaceMaps face = synthesize_face(kSize, kSize, 1);
@@ -149,6 +154,11 @@ TEST(MlpAccuracy, DemoTextureIsSmootherThanFlannAtEqualClosure) {
     std::vector<InverseResult> flann(n), mf(n);
     inverse().invert_batch(rgb.data(), n, flann.data());
     mlp_invert_refined(mlp(), inverse(), rgb.data(), n, mf.data());
+    std::vector<InverseResult> truth(n);
+    for (size_t i = 0; i < n; ++i) {
+        truth[i].params.melanin = face.params[0][i];
+        truth[i].params.blood = face.params[2][i];
+    }
     auto tv = [&](const std::vector<InverseResult>& r, bool blood) {
         double s = 0;
         auto v = [&](size_t i) { return blood ? r[i].params.blood : r[i].params.melanin; };
@@ -165,12 +175,16 @@ TEST(MlpAccuracy, DemoTextureIsSmootherThanFlannAtEqualClosure) {
         for (const auto& x : r) de.push_back(x.residual_de00);
         return quantile(de, 0.99);
     };
-    std::printf("demo face TV/pixel melanin / blood: flann %.6f / %.6f (closure p99 %.4f), mlp+fit %.6f / %.6f "
-                "(closure p99 %.4f)\n",
-                tv(flann, false), tv(flann, true), p99(flann), tv(mf, false), tv(mf, true), p99(mf));
-    EXPECT_LE(p99(mf), p99(flann));
-    EXPECT_LT(tv(mf, false), tv(flann, false));
-    EXPECT_LT(tv(mf, true), tv(flann, true));
+    std::printf("demo face TV/pixel melanin / blood: truth %.6f / %.6f, flann %.6f / %.6f (closure p99 %.4f), mlp+fit "
+                "%.6f / %.6f (closure p99 %.4f)\n",
+                tv(truth, false), tv(truth, true), tv(flann, false), tv(flann, true), p99(flann), tv(mf, false),
+                tv(mf, true), p99(mf));
+    constexpr double kTvOverFlann = 1.02;
+    for (bool blood : {false, true})
+        EXPECT_LE(tv(mf, blood), kTvOverFlann * tv(flann, blood)) << (blood ? "blood" : "melanin");
+    // The fit from the MLP start reaches the colour as well as the issue's closure asks.
+    constexpr double kClosureP99De00 = 0.3;
+    EXPECT_LE(p99(mf), kClosureP99De00);
 }
 
 }  // namespace
