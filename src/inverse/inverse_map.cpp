@@ -58,7 +58,7 @@ Eigen::Vector3f InverseMap::feature(const Eigen::Vector3d& rgb) const {
 }
 
 InverseMap::InverseMap(std::shared_ptr<const ForwardMap> forward, InverseOptions options)
-    : m_forward(std::move(forward)), m_options(std::move(options)) {
+    : m_forward(std::move(forward)), m_options(std::move(options)), m_identity(inverse_identity(m_options)) {
     if (!m_forward) throw std::invalid_argument("InverseMap: null forward map");
     if (m_options.k < 1) throw std::invalid_argument("InverseMap: k = " + std::to_string(m_options.k) + ", must be >= 1");
     if (m_options.occlusion_levels.empty()) throw std::invalid_argument("InverseMap: no occlusion levels");
@@ -155,8 +155,7 @@ InverseResult InverseMap::finish(const Eigen::Vector3d& rgb, const Eigen::Vector
     return r;
 }
 
-uint64_t InverseMap::identity() const {
-    const InverseOptions& o = m_options;
+uint64_t inverse_identity(const InverseOptions& o) {
     uint64_t h = kFnvOffset;
     auto add = [&h](const auto& v) { h = fnv1a64(&v, sizeof v, h); };
     add(kInverseAlgorithmVersion);

@@ -97,13 +97,16 @@ struct InverseResult {
     double occlusion_uncertainty = 0;
 };
 
+// FNV-1a 64 over kInverseAlgorithmVersion and every option that changes a result.
+uint64_t inverse_identity(const InverseOptions& options);
+
 class InverseMap {
 public:
     InverseMap(std::shared_ptr<const ForwardMap> forward, InverseOptions options = {});
 
-    // FNV-1a 64 over kInverseAlgorithmVersion and every option that changes a result: what an
-    // RGB cache records so that a cache solved by another inverse is rebuilt, not reused.
-    uint64_t identity() const;
+    // inverse_identity() of the options it was built with: what an RGB cache records so that a
+    // cache solved by another inverse is rebuilt, not reused.
+    uint64_t identity() const { return m_identity; }
 
     const ForwardMap& forward() const { return *m_forward; }
     const std::shared_ptr<const ForwardMap>& forward_ptr() const { return m_forward; }
@@ -143,6 +146,7 @@ private:
 
     std::shared_ptr<const ForwardMap> m_forward;
     InverseOptions m_options;
+    uint64_t m_identity = 0;
     std::unique_ptr<KnnIndex> m_index;
     std::unique_ptr<PosteriorStart> m_posterior;  // null when options.posterior.enabled is off
     std::vector<WarpedParams> m_node_u;  // warped coordinates per node

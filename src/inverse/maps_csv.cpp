@@ -243,19 +243,25 @@ std::string results_csv(const RgbCsv& in, const std::vector<InverseResult>& res)
 
 RgbCache load_or_build_full_cache(const InverseMap& inverse, const std::string& table_path, bool progress) {
     const std::string p = cache_path_for(table_path.empty() ? default_table_path() : table_path);
+    // A cache is saved only for the default inverse: one solved under other options (e.g.
+    // another --unoccluded-prior) is built for this run and kept in memory, so that it does not
+    // replace the shared one.
+    const bool shared = inverse.identity() == inverse_identity(InverseOptions{});
     std::string why = "there is none";
-    if (std::filesystem::exists(p)) {
+    if (shared && std::filesystem::exists(p)) {
         try {
             return RgbCache::load(p, inverse.forward().table(), &inverse);
         } catch (const std::exception& e) {
             why = std::string("it cannot be used (") + e.what() + ")";
         }
     }
-    std::fprintf(stderr, "skinspace: note: RGB cache '%s': %s; building it (64^3, about 15 s)\n", p.c_str(),
+    if (!shared) why = "the inverse options differ from the defaults";
+    std::fprintf(stderr, "skinspace: note: RGB cache '%s': %s; building it (64^3, about 10 s)\n", p.c_str(),
                  why.c_str());
     RgbCacheOptions o;
     o.progress = progress;
     RgbCache cache = RgbCache::build(inverse, o);
+    if (!shared) return cache;
     try {
         cache.save(p);
         std::fprintf(stderr, "skinspace: note: saved the RGB cache to '%s'\n", p.c_str());

@@ -226,6 +226,30 @@ TEST_F(MapsCli, InvertFlagsBadColoursWithoutFailing) {
     }
 }
 
+// --unoccluded-prior moves darkening between occlusion and melanin; the colour is matched
+// either way, and a value outside [0, 1) is refused.
+TEST_F(MapsCli, UnoccludedPriorSplitsDarkeningBetweenOcclusionAndMelanin) {
+    const std::string in = write("rgb.csv", "r,g,b\n0.2,0.125,0.1\n0.12,0.075,0.06\n");  // a skin tone, darkened
+    CsvTable t[2];
+    const char* prior[2] = {"0.05", "0.95"};
+    for (int k = 0; k < 2; ++k) {
+        const std::string out = m_dir.file(std::string("p") + std::to_string(k) + ".csv");
+        auto r = cli("invert --unoccluded-prior " + std::string(prior[k]) + " --rgb-csv " + q(in) + " -o " + q(out));
+        ASSERT_EQ(r.exit_code, 0) << r.err;
+        t[k] = read_output(out);
+    }
+    for (size_t i = 0; i < 2; ++i) {
+        EXPECT_LT(column(t[0], "occlusion")[i], column(t[1], "occlusion")[i]) << "row " << i;
+        EXPECT_GT(column(t[0], "melanin")[i], 0);
+        EXPECT_LT(column(t[0], "melanin")[i], column(t[1], "melanin")[i]) << "row " << i;
+        for (int k = 0; k < 2; ++k) EXPECT_LT(column(t[k], "residual_de00")[i], 0.3) << "row " << i;
+    }
+    auto r = cli("invert --unoccluded-prior 1 --rgb-csv " + q(in) + " -o " + q(m_dir.file("bad.csv")));
+    EXPECT_NE(r.exit_code, 0);
+    EXPECT_NE(r.err.find("--unoccluded-prior"), std::string::npos) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(m_dir.file("bad.csv")));
+}
+
 TEST_F(MapsCli, InvertConvertsTheInputColourSpace) {
     // The same colour as linear Rec.709 and as sRGB-encoded texture values.
     Eigen::Vector3d lin(0.4, 0.25, 0.2);

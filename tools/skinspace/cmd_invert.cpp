@@ -42,6 +42,7 @@ void add_invert_command(CLI::App& app) {
         std::string image, table, rgb_csv, output, method, colorspace, ocio_config, mask, layer, previews, mlp;
         std::string refine = "untrusted", compression = "piz";
         int strip_rows = 64, zip_level = 4;
+        double unoccluded = PosteriorOptions{}.unoccluded_fraction;
         bool quiet = false, full_float = false;
     };
     auto o = std::make_shared<Opts>();
@@ -74,6 +75,11 @@ void add_invert_command(CLI::App& app) {
                   "inversion's uncertainty, and faster to write)");
     cmd->add_option("--strip-rows", o->strip_rows, "image mode: rows per streamed strip (memory ~0.3 KB x width x rows)")
         ->check(CLI::Range(1, 1 << 20));
+    cmd->add_option("--unoccluded-prior", o->unoccluded,
+                    "the prior that splits darkening between melanin and occlusion: the probability that a colour "
+                    "carries no occlusion (o = 1); otherwise o ~ U[0.3, 1]. Towards 1, dark colours read as melanin; "
+                    "towards 0, as occlusion. In [0, 1), default 0.5 (methods flann and cache)")
+        ->check(CLI::Range(0.0, 0.999));
     cmd->add_flag("-q,--quiet", o->quiet, "no progress or summary on stderr");
     cmd->add_option("-o,--output", o->output, "output (maps EXR for an image, CSV for --rgb-csv; written atomically)")
         ->required();
@@ -91,6 +97,10 @@ void add_invert_command(CLI::App& app) {
         const CacheRefine refine = parse_refine(o->refine);
         if (o->refine != "untrusted" && method != "cache" && method != "mlp")
             throw std::invalid_argument("--refine applies to --method cache and mlp only");
+        InverseOptions inverse_options;
+        inverse_options.posterior.unoccluded_fraction = o->unoccluded;
+        if (o->unoccluded != PosteriorOptions{}.unoccluded_fraction && method == "mlp")
+            throw std::invalid_argument("--unoccluded-prior applies to --method flann and cache (the MLP learnt its own)");
         if (!image && (!o->mask.empty() || !o->layer.empty() || !o->previews.empty() || !o->ocio_config.empty()))
             throw std::invalid_argument("--mask, --layer, --previews and --ocio-config apply to an input image only");
 
@@ -107,13 +117,13 @@ void add_invert_command(CLI::App& app) {
                 const SkinMlp mlp = SkinMlp::load(mlp_path, &forward->table());
                 std::vector<InverseResult> res(working.size() / 3);
                 if (refine == CacheRefine::always)
-                    mlp_invert_refined(mlp, InverseMap(forward), working.data(), res.size(), res.data());
+                    mlp_invert_refined(mlp, InverseMap(forward, inverse_options), working.data(), res.size(), res.data());
                 else
                     mlp_invert(mlp, *forward, working.data(), res.size(), res.data());
                 write_file_atomically(o->output, results_csv(in, res));
                 return;
             }
-            InverseMap inverse(std::make_shared<const ForwardMap>(load_map_table(o->table)));
+            InverseMap inverse(std::make_shared<const ForwardMap>(load_map_table(o->table)), inverse_options);
             if (method == "cache") {
                 RgbCache cache = load_or_build_cache(inverse, o->table);
                 write_file_atomically(o->output, invert_csv(inverse, cache, refine, in, working));
@@ -139,7 +149,7 @@ void add_invert_command(CLI::App& app) {
         opt.half_params = !o->full_float;
         // Open the input first: a bad image fails before the table and cache are loaded.
         check_rgb_image(o->image, o->layer);
-        InverseMap inverse(std::make_shared<const ForwardMap>(load_map_table(o->table)));
+        InverseMap inverse(std::make_shared<const ForwardMap>(load_map_table(o->table)), inverse_options);
         std::unique_ptr<SkinMlp> mlp;
         if (method == "mlp") {
             mlp = std::make_unique<SkinMlp>(SkinMlp::load(mlp_path, &inverse.forward().table()));
