@@ -4,6 +4,10 @@
 //
 // The occlusion and ramp targets are open (issue 4): where a figure misses its target the test
 // fails and prints the figure. That is intended: do not loosen the targets to make it pass.
+// Why they are open: tools/bench/occlusion_floor_tool measures the Bayes floor of the occlusion
+// split on these very tones (0.058: no estimator from RGB alone reaches 0.05), and
+// tools/bench/inverse_ramp_tool shows that even the posterior mean, a smooth function of the
+// colour, varies in speed by more than 5x along this linear-RGB ramp.
 #include <gtest/gtest.h>
 
 #include <algorithm>
