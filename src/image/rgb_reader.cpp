@@ -1,6 +1,8 @@
 #include "image/rgb_reader.h"
 
 #include <algorithm>
+#include <cctype>
+#include <filesystem>
 #include <cmath>
 #include <cerrno>
 #include <cstring>
@@ -93,16 +95,22 @@ public:
         m_path = path;
         OIIO::ImageSpec config;
         config.attribute("oiio:UnassociatedAlpha", 1);  // never premultiply alpha into colour
-        // Only PNG, JPEG or TIFF readers (OpenImageIO picks one by extension, then by content),
-        // chosen before any is opened: some others (WebP) decode the whole image on open -
-        // minutes for a small damaged file declaring 16k x 16k pixels (found by the image_input
-        // fuzz target).
-        m_in = OIIO::ImageInput::create(path, false);
-        const std::string format = m_in ? m_in->format_name() : "";
-        if (format != "png" && format != "jpeg" && format != "tiff")
+        // Only the PNG, JPEG or TIFF reader, chosen by the extension alone. Given a file name,
+        // OpenImageIO probes every format it has when the extension's reader refuses the file,
+        // and some readers (WebP) decode the whole image on open: minutes for a 1 KB damaged
+        // file declaring 16k x 16k pixels (found by the image_input fuzz target).
+        std::string ext = std::filesystem::path(path).extension().string();
+        for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+        const std::string format = ext == ".png" ? "png"
+                                   : ext == ".jpg" || ext == ".jpeg" ? "jpeg"
+                                   : ext == ".tif" || ext == ".tiff" ? "tiff"
+                                                                     : "";
+        if (format.empty())
             throw std::runtime_error("cannot read image '" + path + "': " +
-                                     (format.empty() ? "unknown file extension" : "format '" + format + "' is not supported") +
+                                     (ext.empty() ? std::string("no file extension") : "extension '" + ext + "' is not supported") +
                                      "; give an EXR, PNG, JPEG or TIFF file (.exr, .png, .jpg / .jpeg, .tif / .tiff)");
+        m_in = OIIO::ImageInput::create(format);  // a format name: no file is probed
+        if (!m_in) throw std::runtime_error("cannot read image '" + path + "': this build has no " + format + " reader");
         OIIO::ImageSpec spec_read;
         if (!m_in->open(path, spec_read, config)) {
             std::string why = m_in->geterror();

@@ -86,6 +86,21 @@ PosteriorStart::PosteriorStart(const ForwardMap& f, const FitPrior& prior, const
         mmin = std::min(mmin, mi[i]);
         mmax = std::max(mmax, mi[i]);
     }
+    // Sort the draws by m_i (ties by draw index, so the order is deterministic).
+    {
+        std::vector<size_t> order(n);
+        for (size_t i = 0; i < n; ++i) order[i] = i;
+        std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return mi[a] < mi[b] || (mi[a] == mi[b] && a < b); });
+        auto permute = [&order](auto& v) {
+            auto w = v;
+            for (size_t i = 0; i < order.size(); ++i) w[i] = v[order[i]];
+            v.swap(w);
+        };
+        permute(c1);
+        permute(c2);
+        permute(mi);
+        permute(u);
+    }
     const double ln_omin = std::log(o.occlusion_min);
     m_nc = o.chroma_cells;
     m_nm = o.brightness_cells;
@@ -126,7 +141,11 @@ PosteriorStart::PosteriorStart(const ForwardMap& f, const FitPrior& prior, const
         for (int j = 0; j < m_nm; ++j) {
             std::fill(acc.begin(), acc.end(), 0.0);
             double mj = m_m0 + j * dm;
-            for (size_t i = 0; i < n; ++i) {
+            // Only draws with m_i in (m_j - dm, m_j - ln o_min] reach this level (order is sorted
+            // by m_i), a quarter of them on the default table.
+            const size_t first = size_t(std::lower_bound(mi.begin(), mi.end(), mj - dm) - mi.begin());
+            const size_t last = size_t(std::upper_bound(mi.begin(), mi.end(), mj - ln_omin) - mi.begin());
+            for (size_t i = first; i < last; ++i) {
                 double ln_o = mj - mi[i];
                 // The o prior: (1 - pi) U[occlusion_min, 1] (density in ln o: o / (1 - o_min))
                 // plus pi at o = 1 exactly, spread over the two nearest levels by a hat.

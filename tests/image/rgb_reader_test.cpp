@@ -118,26 +118,37 @@ TEST(RgbReader, ExrLayersAreChosenByNameAndDataWindowsRespected) {
     EXPECT_THROW(open_rgb_image(path, "beauty"), std::runtime_error);
 }
 
-// Only the documented formats: OpenImageIO picks the reader (by extension, then by content),
-// and anything but PNG, JPEG or TIFF is refused before it is opened (the image_input fuzz
-// target found a WebP declaring 16k x 16k pixels that its reader decoded on open for minutes).
-TEST(RgbReader, OnlyExrPngJpegTiffAreRead) {
+// Only the documented formats, each read by its extension's reader alone: a PNG renamed .jpg is
+// refused as a damaged JPEG (left to itself OpenImageIO would probe every reader it has, and
+// some decode a whole image on open: the image_input fuzz target found a 1 KB "WebP" that took
+// minutes), and other extensions are refused with the list of supported ones.
+TEST(RgbReader, OnlyExrPngJpegTiffAreReadEachByItsExtensionsReader) {
     testing::TempDir dir;
     const std::string png = dir.file("a.png");
     write_oiio(png, 8, 8, 3, OIIO::TypeDesc::UINT8, [](int x, int y, int c) { return ramp(x, y, c); });
+    const std::string renamed = dir.file("a.jpg");
+    std::filesystem::copy_file(png, renamed);
+    try {
+        open_rgb_image(renamed);
+        FAIL() << "read a PNG named .jpg";
+    } catch (const std::runtime_error& e) {
+        EXPECT_NE(std::string(e.what()).find("as jpeg"), std::string::npos) << e.what();
+    }
     const std::string bmp = dir.file("b.bmp");
     write_oiio(bmp, 8, 8, 3, OIIO::TypeDesc::UINT8, [](int x, int y, int c) { return ramp(x, y, c); });
-    const std::string bmp_as_png = dir.file("b.png");
-    std::filesystem::copy_file(bmp, bmp_as_png);
-    for (const std::string& path : {bmp, bmp_as_png}) {
+    for (const std::string& path : {bmp, dir.file("c.webp"), dir.file("noextension")}) {
+        std::filesystem::copy_file(png, path, std::filesystem::copy_options::skip_existing);
         try {
             open_rgb_image(path);
-            FAIL() << "read a BMP: " << path;
+            FAIL() << "read " << path;
         } catch (const std::runtime_error& e) {
             EXPECT_NE(std::string(e.what()).find("give an EXR, PNG, JPEG or TIFF"), std::string::npos) << e.what();
         }
     }
+    const std::string upper = dir.file("A.PNG");
+    std::filesystem::copy_file(png, upper);
     EXPECT_NO_THROW(open_rgb_image(png));
+    EXPECT_NO_THROW(open_rgb_image(upper));
 }
 
 TEST(RgbReader, TooFewChannelsEmptyAndMissingFilesAreClearErrors) {
