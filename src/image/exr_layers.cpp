@@ -232,7 +232,7 @@ void check_exr_header(const std::string& path) {
     for (int part = 0; part < kMaxParts; ++part) {
         std::string name, type;
         int attributes = 0;
-        long long data_lines = 0;
+        long long data_lines = 0, data_width = 0, channel_count = 0;
         for (;; ++attributes) {
             if (!read_string(name)) fail("the header ends before its terminator");
             if (name.empty()) break;
@@ -256,6 +256,7 @@ void check_exr_header(const std::string& path) {
                     if (c > kMaxAttributes) fail("a channel list of more than " + std::to_string(kMaxAttributes) + " channels");
                     if (!read_string(ch)) fail("the channel list ends early");
                     if (ch.empty()) break;
+                    ++channel_count;
                     in.seekg(16, std::ios::cur);
                 }
             } else if (type == "preview") {
@@ -274,6 +275,7 @@ void check_exr_header(const std::string& path) {
                     return int32_t(uint32_t(b[4 * k]) | uint32_t(b[4 * k + 1]) << 8 | uint32_t(b[4 * k + 2]) << 16 |
                                    uint32_t(b[4 * k + 3]) << 24);
                 };
+                data_width = (long long)i32(2) - (long long)i32(0) + 1;
                 data_lines = (long long)i32(3) - (long long)i32(1) + 1;
             } else if (fixed > 0) {
                 in.seekg(fixed, std::ios::cur);
@@ -287,6 +289,16 @@ void check_exr_header(const std::string& path) {
         if (data_lines > 0 && (data_lines / 256) * 8 > file_size)
             fail("its data window has " + std::to_string(data_lines) + " lines, more than a " +
                  std::to_string(file_size) + "-byte file can index");
+        // Limits of this tool, far beyond any face texture, that keep OpenEXR's per-chunk buffers
+        // (width x channels x up to 256 lines) bounded: the fuzz target found a 1.5 KB file whose
+        // data window made OpenEXR allocate 1.1 GB for one line buffer.
+        constexpr long long kMaxSide = 65536, kMaxLineSamples = 1 << 19;
+        if (data_width > kMaxSide || data_lines > kMaxSide)
+            fail("its data window is " + std::to_string(data_width) + " x " + std::to_string(data_lines) +
+                 " pixels; skinspace reads images of up to " + std::to_string(kMaxSide) + " pixels a side");
+        if (data_width * std::max(channel_count, 1LL) > kMaxLineSamples)
+            fail("a scan line of " + std::to_string(data_width) + " pixels x " + std::to_string(channel_count) +
+                 " channels exceeds " + std::to_string(kMaxLineSamples) + " samples; split the channels into fewer or use a narrower image");
         if (!multipart) return;
         // Multi-part: an empty header (a lone terminator) ends the list.
         const int next = in.peek();
