@@ -7,7 +7,10 @@
 // over the box u in [u_min, u_max], ln o in [ln o_min, 0].
 //
 // The prior. rgb = o * albedo(p) has six unknowns for three numbers, so colours are matched by
-// a 3-D family of solutions. The prior picks one: it pulls every parameter towards the centre
+// a 3-D family of solutions. The prior picks one. InverseMap centres it per colour on the
+// colour's posterior mean (posterior_start.h, InverseMap::prior_for) with its anchor weights;
+// the fixed centre described here is what colours without a posterior (outside typical skin)
+// and direct callers of refine_fit get. It pulls every parameter towards the centre
 // of typical skin (MODEL.md), a Gaussian in the warped axes, and walls off the outside of the
 // typical ranges. Melanin darkening and occlusion are split by chromaticity (melanin darkens
 // blue far more than red; occlusion is grey): with eumelanin ratio, oxygenation and thickness
