@@ -47,9 +47,10 @@ PosteriorStart::PosteriorStart(const ForwardMap& f, const FitPrior& prior, const
     if (!(o.unoccluded_fraction >= 0 && o.unoccluded_fraction < 1))
         throw std::invalid_argument("posterior: unoccluded_fraction = " + std::to_string(o.unoccluded_fraction) +
                                     " outside [0, 1)");
-    if (o.chroma_cells < 8 || o.brightness_cells < 4)
+    if (o.chroma_cells < 2 * kPadCells + 4 || o.chroma_cells > 1024 || o.brightness_cells < 4 || o.brightness_cells > 1024)
         throw std::invalid_argument("posterior: lattice of " + std::to_string(o.chroma_cells) + " x " +
-                                    std::to_string(o.brightness_cells) + " cells, needs >= 8 x 4");
+                                    std::to_string(o.brightness_cells) + " cells, needs " +
+                                    std::to_string(2 * kPadCells + 4) + "..1024 x 4..1024");
     if (!(o.blur_cells >= 0 && o.blur_cells <= kPadCells))
         throw std::invalid_argument("posterior: blur_cells = " + std::to_string(o.blur_cells) + " outside [0, " +
                                     std::to_string(kPadCells) + "]");

@@ -28,9 +28,11 @@
 // explanation at any o in the window: lips, veins, out-of-gamut input) the lookup reports no
 // estimate and the caller starts elsewhere.
 //
-// Measured on lut/default.h5 (tools/bench/occlusion_floor_tool): the occlusion split of this
-// estimate is within a few thousandths of the Bayes floor of the prior (issue 4 note).
-// Build: ~0.3 s on one core (samples x levels splats, then the blur), ~20 MB.
+// Measured on lut/default.h5 (tools/bench/occlusion_floor_tool, typical tones at o ~ U[0.3, 1]):
+// the inverse anchored on this estimate has median |o error| 0.069, the exact posterior median
+// 0.068 and the Bayes floor of any RGB-only estimator 0.058 (issue 4 note).
+// Build: ~0.3 s on 2 cores (the draws' colours, the splats, the blur); the lattice is
+// chroma_cells^2 x brightness_cells x 13 floats (54 MB at the defaults).
 // Thread-safety: immutable after construction; estimate() is const and allocation-free.
 // Throws (constructor): std::invalid_argument for bad options.
 #include <cstdint>

@@ -167,7 +167,10 @@ TEST(PosteriorStart, BadOptionsAreClearErrors) {
     o.unoccluded_fraction = 1;
     expect_error(o, "unoccluded_fraction");
     o = {};
-    o.chroma_cells = 2;
+    o.chroma_cells = 12;  // no room for the padding around the draws
+    expect_error(o, "lattice");
+    o = {};
+    o.brightness_cells = 3;
     expect_error(o, "lattice");
     o = {};
     o.blur_cells = -1;
