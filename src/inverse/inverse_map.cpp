@@ -126,8 +126,8 @@ InverseMap::InverseMap(std::shared_ptr<const ForwardMap> forward, InverseOptions
         m_posterior = std::make_unique<PosteriorStart>(*m_forward, m_options.prior, m_options.posterior);
 }
 
-FitPrior InverseMap::fit_prior(const Eigen::Vector3d& rgb, FitVector& x0, FitVector& sd, bool& anchored) const {
-    anchored = m_posterior && m_posterior->estimate(rgb, x0, &sd);
+FitPrior InverseMap::fit_prior(const Eigen::Vector3d& rgb, FitVector& x0, FitVector* sd, bool& anchored) const {
+    anchored = m_posterior && m_posterior->estimate(rgb, x0, sd);
     if (anchored) {
         FitPrior p = m_options.prior;
         for (int d = 0; d < kParamCount; ++d)
@@ -196,9 +196,9 @@ uint64_t inverse_identity(const InverseOptions& o) {
 }
 
 FitPrior InverseMap::prior_for(const Eigen::Vector3d& rgb) const {
-    FitVector x0, sd;
+    FitVector x0;
     bool anchored = false;
-    return fit_prior(rgb, x0, sd, anchored);
+    return fit_prior(rgb, x0, nullptr, anchored);
 }
 
 InverseResult InverseMap::invert_from(const Eigen::Vector3d& rgb, const FitVector& x0) const {
@@ -309,7 +309,7 @@ InverseResult InverseMap::invert(const Eigen::Vector3d& rgb) const {
     Eigen::Vector3d lab = xyz_to_lab(xyz, m_forward->white_xyz());
     FitVector x0, sd;
     bool anchored = false;
-    FitPrior prior = fit_prior(rgb, x0, sd, anchored);
+    FitPrior prior = fit_prior(rgb, x0, m_options.uncertainty ? &sd : nullptr, anchored);
     if (!anchored) x0 = grid_start(rgb, lab);  // no posterior for this colour: the start grid
     FitResult fit = refine_fit(*m_forward, lab, x0, prior, m_options.max_iterations);
     bool fallback = !(ciede2000(fit.lab, lab) <= m_options.fallback_de00);

@@ -136,8 +136,8 @@ private:
                          const FitResult& fit, bool valid) const;
     // The fit's prior for a colour: anchored at its posterior mean (x0 = that mean, staged off)
     // where it has one (anchored = true), else options().prior (x0 untouched).
-    // sd: the posterior's spread.
-    FitPrior fit_prior(const Eigen::Vector3d& rgb, FitVector& x0, FitVector& sd, bool& anchored) const;
+    // sd (when given): the posterior's spread.
+    FitPrior fit_prior(const Eigen::Vector3d& rgb, FitVector& x0, FitVector* sd, bool& anchored) const;
     FitVector grid_start(const Eigen::Vector3d& rgb, const Eigen::Vector3d& lab_target) const;
     FitVector select_start(const Eigen::Vector3d& rgb, const Eigen::Vector3d& lab_target, const size_t* idx,
                            size_t k, const FitPrior& prior) const;

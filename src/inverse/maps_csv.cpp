@@ -3,6 +3,7 @@
 #include <array>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 #include <stdexcept>
 
 #include "color/cielab.h"
@@ -182,25 +183,32 @@ std::string invert_csv(const InverseMap& inverse, const RgbCache& cache, CacheRe
     return results_csv(in, res);
 }
 
+std::optional<RgbCache> load_usable_cache(const InverseMap& inverse, const std::string& path, std::string& why) {
+    if (!std::filesystem::exists(path)) {
+        why = "there is none";
+        return std::nullopt;
+    }
+    try {
+        return RgbCache::load(path, inverse.forward().table(), &inverse);
+    } catch (const std::exception& e) {
+        why = std::string("it cannot be used (") + e.what() + ")";
+        return std::nullopt;
+    }
+}
+
 RgbCache load_or_build_cache(const InverseMap& inverse, const std::string& table_path) {
     const std::string p = cache_path_for(table_path.empty() ? default_table_path() : table_path);
-    std::string why = "no RGB cache";
-    if (std::filesystem::exists(p)) {
-        try {
-            return RgbCache::load(p, inverse.forward().table(), &inverse);
-        } catch (const std::exception& e) {
-            why = std::string("the RGB cache cannot be used (") + e.what() + ")";
-        }
-    }
+    std::string why;
+    if (auto c = load_usable_cache(inverse, p, why)) return std::move(*c);
     // A one-off cache for one CSV: coarse and without continuation passes, so it costs seconds;
     // the refinement of untrusted cells keeps the output accurate.
     RgbCacheOptions o;
     o.resolution = 32;
     o.continuation_passes = 0;
     std::fprintf(stderr,
-                 "skinspace: note: %s: '%s'; building a coarse one (%d^3) in memory (build and save "
+                 "skinspace: note: RGB cache '%s': %s; building a coarse one (%d^3) in memory (build and save "
                  "the full one with `skinspace build-cache%s%s`)\n",
-                 why.c_str(), p.c_str(), o.resolution, table_path.empty() ? "" : " --table ", table_path.c_str());
+                 p.c_str(), why.c_str(), o.resolution, table_path.empty() ? "" : " --table ", table_path.c_str());
     return RgbCache::build(inverse, o);
 }
 
@@ -247,15 +255,9 @@ RgbCache load_or_build_full_cache(const InverseMap& inverse, const std::string& 
     // another --unoccluded-prior) is built for this run and kept in memory, so that it does not
     // replace the shared one.
     const bool shared = inverse.identity() == inverse_identity(InverseOptions{});
-    std::string why = "there is none";
-    if (shared && std::filesystem::exists(p)) {
-        try {
-            return RgbCache::load(p, inverse.forward().table(), &inverse);
-        } catch (const std::exception& e) {
-            why = std::string("it cannot be used (") + e.what() + ")";
-        }
-    }
-    if (!shared) why = "the inverse options differ from the defaults";
+    std::string why = "the inverse options differ from the defaults";
+    if (shared)
+        if (auto c = load_usable_cache(inverse, p, why)) return std::move(*c);
     std::fprintf(stderr, "skinspace: note: RGB cache '%s': %s; building it (64^3, about 10 s)\n", p.c_str(),
                  why.c_str());
     RgbCacheOptions o;

@@ -22,6 +22,7 @@
 //
 // Thread-safety: free functions without shared state; the maps' batch calls run OpenMP.
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -71,14 +72,17 @@ std::string results_csv(const RgbCsv& in, const std::vector<InverseResult>& res)
 // for colours the cache misses; `refine`: when the fit runs from the interpolated start.
 std::string invert_csv(const InverseMap& inverse, const RgbCache& cache, CacheRefine refine, const RgbCsv& in,
                        const std::vector<float>& rgb_working);
-// The cache for `--method cache`: `<table>.cache` (cache_path_for) when it exists (loaded, and
-// refused when built from another table), else a coarse one (32^3, no continuation) built in
+// The cache at `path` when it exists and is usable for `inverse` (built from its table, solved
+// by an inverse of the same identity); otherwise nullopt, with the reason in `why`.
+std::optional<RgbCache> load_usable_cache(const InverseMap& inverse, const std::string& path, std::string& why);
+// The cache for `--method cache`: `<table>.cache` (cache_path_for) when load_usable_cache takes
+// it, else a coarse one (32^3, no continuation) built in
 // memory with a note on stderr.
 RgbCache load_or_build_cache(const InverseMap& inverse, const std::string& table_path);
 // For textures (millions of colours, where a coarse cache's untrusted cells would cost more
-// than a full build): loads <table>.cache when it exists and was built from this table;
-// otherwise builds the full default cache (64^3, ~15 s on 2 cores) and saves it there
-// atomically when the directory is writable (a note on stderr says which).
+// than a full build): loads <table>.cache when load_usable_cache takes it; otherwise builds the
+// full default cache (64^3, ~9 s on 2 cores) and, for the default inverse options only, saves it
+// there atomically when the directory is writable (a note on stderr says which).
 RgbCache load_or_build_full_cache(const InverseMap& inverse, const std::string& table_path, bool progress);
 
 }  // namespace skinspace

@@ -21,6 +21,7 @@
 #include "color/cielab.h"
 #include "core/paths.h"
 #include "inverse/inverse_map.h"
+#include "inverse/typical_tones.h"
 #include "table/table_io.h"
 
 namespace skinspace {
@@ -44,24 +45,6 @@ double quantile(std::vector<double> v, double q) {
     double pos = q * double(v.size() - 1);
     size_t i = size_t(pos);
     return i + 1 < v.size() ? v[i] + (pos - double(i)) * (v[i + 1] - v[i]) : v[i];
-}
-
-// Typical skin (MODEL.md), uniform in the warped coordinates; fixed seed.
-std::vector<SkinParams> typical_tones(const ForwardMap& f, size_t n, uint64_t seed) {
-    std::array<double, kParamCount> lo = {0.005, 0.70, 0.001, 0.6, 50}, hi = {0.43, 0.78, 0.2, 0.9, 250};
-    std::mt19937_64 rng(seed);
-    std::vector<SkinParams> v;
-    for (size_t i = 0; i < n; ++i) {
-        std::array<double, kParamCount> a;
-        for (int d = 0; d < kParamCount; ++d) {
-            const Axis& ax = f.table().grid.axes[d];
-            std::uniform_real_distribution<double> U(warp_forward(ax.warp, std::max(lo[d], ax.min)),
-                                                     warp_forward(ax.warp, std::min(hi[d], ax.max)));
-            a[d] = warp_inverse(ax.warp, U(rng));
-        }
-        v.push_back(array_to_params(a));
-    }
-    return v;
 }
 
 TEST(InverseOpen, ClosureOnTypicalTones) {
@@ -107,15 +90,9 @@ TEST(InverseOpen, OcclusionIsSplitFromMelanin) {
 TEST(InverseOpen, RampGivesSmoothParameterCurves) {
     const InverseMap& inv = inverse();
     const ForwardMap& f = inv.forward();
-    // The ramp of tools/bench/inverse_closure_tool: light to dark skin, linear sRGB.
-    SkinParams a, b;
-    a.melanin = 0.02;
-    a.blood = 0.01;
-    a.thickness_um = 80;
-    b.melanin = 0.25;
-    b.blood = 0.08;
-    b.thickness_um = 180;
-    Eigen::Vector3d ca = f.color(a).rgb_linear, cb = f.color(b).rgb_linear;
+    // The acceptance ramp (inverse/typical_tones.h): light to dark skin, linear sRGB.
+    const SkinRamp ramp = acceptance_ramp();
+    Eigen::Vector3d ca = f.color(ramp.light).rgb_linear, cb = f.color(ramp.dark).rgb_linear;
     constexpr int kSteps = 1000;
     std::vector<std::array<double, kFitDims>> curve;
     for (int i = 0; i <= kSteps; ++i) {

@@ -15,6 +15,7 @@
 #include "image/demo.h"
 #include "image/demo_face.h"
 #include "inverse/maps_csv.h"
+#include "inverse/typical_tones.h"
 #include "mlp/train_mlp.h"
 
 namespace skinspace {
@@ -43,18 +44,8 @@ double quantile(std::vector<double> v, double q) {
 
 TEST(MlpAccuracy, ClosureOnHeldOutTypicalTones) {
     const ForwardMap& f = inverse().forward();
-    const std::array<double, 5> lo = {0.005, 0.70, 0.001, 0.6, 50}, hi = {0.43, 0.78, 0.2, 0.9, 250};
-    std::mt19937_64 rng(20240);  // training draws from mc::Rng streams of its own seed
-    std::vector<SkinParams> tones;
-    for (int i = 0; i < 2000; ++i) {
-        std::array<double, 5> a;
-        for (int d = 0; d < 5; ++d) {
-            const Axis& ax = f.table().grid.axes[size_t(d)];
-            std::uniform_real_distribution<double> U(warp_forward(ax.warp, lo[size_t(d)]), warp_forward(ax.warp, hi[size_t(d)]));
-            a[size_t(d)] = warp_inverse(ax.warp, U(rng));
-        }
-        tones.push_back(array_to_params(a));
-    }
+    // Seed 20240 (training draws from mc::Rng streams of its own seed).
+    const std::vector<SkinParams> tones = typical_tones(f, 2000, 20240);
     std::vector<ForwardColor> col(tones.size());
     f.colors(tones.data(), tones.size(), col.data());
     std::vector<float> rgb;
@@ -105,14 +96,8 @@ TEST(MlpAccuracy, DecoderSpectraMatchTableNodes) {
 
 TEST(MlpAccuracy, RampIsSmootherThanFlann) {
     const ForwardMap& f = inverse().forward();
-    SkinParams a, b;
-    a.melanin = 0.02;
-    a.blood = 0.01;
-    a.thickness_um = 80;
-    b.melanin = 0.25;
-    b.blood = 0.08;
-    b.thickness_um = 180;
-    const Eigen::Vector3d ca = f.color(a).rgb_linear, cb = f.color(b).rgb_linear;
+    const SkinRamp ramp = acceptance_ramp();
+    const Eigen::Vector3d ca = f.color(ramp.light).rgb_linear, cb = f.color(ramp.dark).rgb_linear;
     std::vector<float> rgb;
     std::vector<InverseResult> flann;
     for (int i = 0; i <= 1000; ++i) {

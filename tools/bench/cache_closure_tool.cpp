@@ -21,6 +21,7 @@
 #include "color/ciede2000.h"
 #include "color/cielab.h"
 #include "core/paths.h"
+#include "inverse/maps_csv.h"
 #include "inverse/rgb_cache.h"
 #include "table/table_io.h"
 
@@ -58,12 +59,10 @@ int main(int argc, char** argv) try {
     const ForwardMap& f = inv.forward();
     auto t0 = std::chrono::steady_clock::now();
     RgbCache cache = [&] {
-        if (!resolution && std::filesystem::exists(cache_file)) {
-            try {
-                return RgbCache::load(cache_file, f.table(), &inv);
-            } catch (const std::exception& e) {
-                std::printf("cache %s not used: %s\n", cache_file.c_str(), e.what());
-            }
+        std::string why;
+        if (!resolution) {
+            if (auto c = load_usable_cache(inv, cache_file, why)) return std::move(*c);
+            std::printf("cache %s not used: %s\n", cache_file.c_str(), why.c_str());
         }
         RgbCacheOptions o;
         if (resolution) o.resolution = resolution;

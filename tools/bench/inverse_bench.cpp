@@ -17,6 +17,7 @@
 #include <random>
 
 #include "core/paths.h"
+#include "inverse/maps_csv.h"
 #include "inverse/rgb_cache.h"
 #include "table/table_io.h"
 
@@ -38,13 +39,8 @@ const InverseMap& inverse() {
 const RgbCache& cache() {
     static RgbCache c = [] {
         const std::string p = cache_path_for(table_path());
-        if (std::filesystem::exists(p)) {
-            try {
-                return RgbCache::load(p, inverse().forward().table(), &inverse());
-            } catch (const std::exception&) {
-                // stale (another table or inverse): build one below
-            }
-        }
+        std::string why;
+        if (auto c = load_usable_cache(inverse(), p, why)) return std::move(*c);
         RgbCacheOptions o;
         const char* r = std::getenv("SKINSPACE_BENCH_CACHE_RESOLUTION");
         o.resolution = r ? std::atoi(r) : 32;

@@ -28,6 +28,7 @@
 #include "color/cielab.h"
 #include "core/paths.h"
 #include "inverse/inverse_map.h"
+#include "inverse/typical_tones.h"
 #include "table/table_io.h"
 
 using namespace skinspace;
@@ -40,23 +41,6 @@ double quantile(std::vector<double> v, double q) {
     double pos = q * (v.size() - 1);
     size_t i = size_t(pos);
     return i + 1 < v.size() ? v[i] + (pos - i) * (v[i + 1] - v[i]) : v[i];
-}
-
-std::vector<SkinParams> typical_tones(const ForwardMap& f, size_t n, uint64_t seed) {
-    std::array<double, 5> lo = {0.005, 0.70, 0.001, 0.6, 50}, hi = {0.43, 0.78, 0.2, 0.9, 250};
-    std::mt19937_64 rng(seed);
-    std::vector<SkinParams> v;
-    for (size_t i = 0; i < n; ++i) {
-        std::array<double, 5> a;
-        for (int d = 0; d < 5; ++d) {
-            const Axis& ax = f.table().grid.axes[d];
-            double l = std::max(lo[d], ax.min), h = std::min(hi[d], ax.max);
-            std::uniform_real_distribution<double> U(warp_forward(ax.warp, l), warp_forward(ax.warp, h));
-            a[d] = warp_inverse(ax.warp, U(rng));
-        }
-        v.push_back(array_to_params(a));
-    }
-    return v;
 }
 
 }  // namespace
@@ -195,10 +179,8 @@ int main(int argc, char** argv) try {
     opt.knn_space = parse_knn_space(spaces.size() == 1 ? spaces[0] : "chroma");
     InverseMap inv(forward, opt);
     {
-        SkinParams a, b;
-        a.melanin = 0.02; a.blood = 0.01; a.thickness_um = 80;
-        b.melanin = 0.25; b.blood = 0.08; b.thickness_um = 180;
-        Eigen::Vector3d ca = forward->color(a).rgb_linear, cb = forward->color(b).rgb_linear;
+        const SkinRamp ramp = acceptance_ramp();
+        Eigen::Vector3d ca = forward->color(ramp.light).rgb_linear, cb = forward->color(ramp.dark).rgb_linear;
         const int steps = 1000;
         std::vector<std::array<double, 6>> curve;
         std::vector<double> ramp_residual;

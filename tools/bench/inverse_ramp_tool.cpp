@@ -4,7 +4,7 @@
 //
 // usage: inverse_ramp_tool [TABLE=lut/default.h5]
 //
-// Endpoints: those of tests/inverse/inverse_open_slowtest.cpp, light skin (melanin 0.02, blood
+// Endpoints: acceptance_ramp() (inverse/typical_tones.h, as the slow tests), light skin (melanin 0.02, blood
 // 0.01, 80 um) to dark skin (0.25, 0.08, 180 um), the rest at the defaults, o = 1. Ramps:
 //   linear  - linear in linear sRGB (as the slow test),
 //   lab     - linear in CIELAB,
@@ -24,6 +24,7 @@
 #include "color/srgb.h"
 #include "core/paths.h"
 #include "inverse/inverse_map.h"
+#include "inverse/typical_tones.h"
 #include "table/table_io.h"
 
 using namespace skinspace;
@@ -53,15 +54,9 @@ int main(int argc, char** argv) {
         std::make_shared<const SkinTable>(read_table(table, TableReadOptions{false})));
     const InverseMap inv(f);
     const PosteriorStart post(*f, inv.options().prior, inv.options().posterior);
-    SkinParams a, b;
-    a.melanin = 0.02;
-    a.blood = 0.01;
-    a.thickness_um = 80;
-    b.melanin = 0.25;
-    b.blood = 0.08;
-    b.thickness_um = 180;
-    const ForwardColor ca = f->color(a), cb = f->color(b);
-    const WarpedParams ua = f->to_warped(a), ub = f->to_warped(b);
+    const SkinRamp ramp = acceptance_ramp();
+    const ForwardColor ca = f->color(ramp.light), cb = f->color(ramp.dark);
+    const WarpedParams ua = f->to_warped(ramp.light), ub = f->to_warped(ramp.dark);
     constexpr int kSteps = 1000;
     std::printf("table %s; max step / median step over %d steps (target <= 5)\n", table.c_str(), kSteps);
     std::printf("  %-7s %-10s %9s %9s %9s %9s %9s %9s\n", "ramp", "estimate", "melanin", "eumel", "blood", "oxygen",

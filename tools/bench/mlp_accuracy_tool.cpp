@@ -32,6 +32,7 @@
 #include "image/demo.h"
 #include "image/demo_face.h"
 #include "inverse/maps_csv.h"
+#include "inverse/typical_tones.h"
 #include "mlp/train_mlp.h"
 
 using namespace skinspace;
@@ -46,25 +47,8 @@ double quantile(std::vector<double> v, double q) {
     return i + 1 < v.size() ? v[i] + (pos - double(i)) * (v[i + 1] - v[i]) : v[i];
 }
 
-std::array<double, 5> typical_lo() { return {0.005, 0.70, 0.001, 0.6, 50}; }
-std::array<double, 5> typical_hi() { return {0.43, 0.78, 0.2, 0.9, 250}; }
-
-std::vector<SkinParams> typical_tones(const ForwardMap& f, size_t n, uint64_t seed) {
-    const auto lo = typical_lo(), hi = typical_hi();
-    std::mt19937_64 rng(seed);
-    std::vector<SkinParams> v;
-    for (size_t i = 0; i < n; ++i) {
-        std::array<double, kParamCount> a;
-        for (int d = 0; d < kParamCount; ++d) {
-            const Axis& ax = f.table().grid.axes[size_t(d)];
-            std::uniform_real_distribution<double> U(warp_forward(ax.warp, std::max(lo[size_t(d)], ax.min)),
-                                                     warp_forward(ax.warp, std::min(hi[size_t(d)], ax.max)));
-            a[size_t(d)] = warp_inverse(ax.warp, U(rng));
-        }
-        v.push_back(array_to_params(a));
-    }
-    return v;
-}
+std::array<double, 5> typical_lo() { return FitPrior{}.typical_min; }
+std::array<double, 5> typical_hi() { return FitPrior{}.typical_max; }
 
 // dE00 of the decoder's colour of the encoder's output (times o) vs the input.
 std::vector<double> decoder_closure(const SkinMlp& mlp, const ForwardMap& f, const std::vector<float>& rgb) {
@@ -207,14 +191,8 @@ int main(int argc, char** argv) {
 
         // Ramp.
         {
-            SkinParams a, b;
-            a.melanin = 0.02;
-            a.blood = 0.01;
-            a.thickness_um = 80;
-            b.melanin = 0.25;
-            b.blood = 0.08;
-            b.thickness_um = 180;
-            const Eigen::Vector3d ca = f.color(a).rgb_linear, cb = f.color(b).rgb_linear;
+            const SkinRamp ramp = acceptance_ramp();
+            const Eigen::Vector3d ca = f.color(ramp.light).rgb_linear, cb = f.color(ramp.dark).rgb_linear;
             constexpr int kSteps = 1000;
             std::vector<float> rgb;
             for (int i = 0; i <= kSteps; ++i) {

@@ -33,28 +33,12 @@
 #include "core/paths.h"
 #include "inverse/inverse_map.h"
 #include "inverse/knn_index.h"
+#include "inverse/typical_tones.h"
 #include "table/table_io.h"
 
 using namespace skinspace;
 
 namespace {
-
-std::vector<SkinParams> typical_tones(const ForwardMap& f, size_t n, uint64_t seed) {
-    std::array<double, kParamCount> lo = {0.005, 0.70, 0.001, 0.6, 50}, hi = {0.43, 0.78, 0.2, 0.9, 250};
-    std::mt19937_64 rng(seed);
-    std::vector<SkinParams> v;
-    for (size_t i = 0; i < n; ++i) {
-        std::array<double, kParamCount> a;
-        for (int d = 0; d < kParamCount; ++d) {
-            const Axis& ax = f.table().grid.axes[d];
-            std::uniform_real_distribution<double> U(warp_forward(ax.warp, std::max(lo[d], ax.min)),
-                                                     warp_forward(ax.warp, std::min(hi[d], ax.max)));
-            a[d] = warp_inverse(ax.warp, U(rng));
-        }
-        v.push_back(array_to_params(a));
-    }
-    return v;
-}
 
 using Weighted = std::vector<std::pair<double, double>>;  // (value, weight)
 
