@@ -105,6 +105,9 @@ public:
                                    : ext == ".jpg" || ext == ".jpeg" ? "jpeg"
                                    : ext == ".tif" || ext == ".tiff" ? "tiff"
                                                                      : "";
+        if (ext == ".exr")  // EXR files reach this reader only without the EXR magic number
+            throw std::runtime_error("cannot read image '" + path +
+                                     "': it has no OpenEXR magic number (damaged, or another format named .exr)");
         if (format.empty())
             throw std::runtime_error("cannot read image '" + path + "': " +
                                      (ext.empty() ? std::string("no file extension") : "extension '" + ext + "' is not supported") +

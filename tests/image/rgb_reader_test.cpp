@@ -145,6 +145,14 @@ TEST(RgbReader, OnlyExrPngJpegTiffAreReadEachByItsExtensionsReader) {
             EXPECT_NE(std::string(e.what()).find("give an EXR, PNG, JPEG or TIFF"), std::string::npos) << e.what();
         }
     }
+    const std::string fake_exr = dir.file("f.exr");  // a PNG named .exr
+    std::filesystem::copy_file(png, fake_exr);
+    try {
+        open_rgb_image(fake_exr);
+        FAIL() << "read a PNG named .exr";
+    } catch (const std::runtime_error& e) {
+        EXPECT_NE(std::string(e.what()).find("no OpenEXR magic number"), std::string::npos) << e.what();
+    }
     const std::string upper = dir.file("A.PNG");
     std::filesystem::copy_file(png, upper);
     EXPECT_NO_THROW(open_rgb_image(png));
