@@ -16,6 +16,9 @@ option(SKINSPACE_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(SKINSPACE_BUILD_BENCH "Build the Google Benchmark tools" ON)
 option(SKINSPACE_MPI "Distribute `skinspace bake` over MPI ranks (OpenMPI, libopenmpi-dev)" OFF)
 option(SKINSPACE_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; see tools/fuzz.sh)" OFF)
+option(SKINSPACE_PYTHON "Build the Python module `skinspace` (pybind11-dev, python3-dev, python3-numpy)" ON)
+
+include(GNUInstallDirs)
 
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OCIO REQUIRED IMPORTED_TARGET OpenColorIO)
@@ -32,8 +35,18 @@ find_package(Threads REQUIRED)
 
 add_compile_options(-Wall -Wextra)
 
-# Where the shipped config/ and lut/ live; the CLI falls back to these when no path is given
-# (overridable at run time with SKINSPACE_ROOT).
+# The shipped data (config/, lut/, tools/report/) is found at run time (src/core/paths.h):
+# $SKINSPACE_ROOT, else <dir>/share/skinspace above the executable or module, else the install
+# prefix's. The build tree gets <build>/share/skinspace linking to the source folders, so
+# binaries in the build tree find them the way installed ones do.
+set(SKINSPACE_DATA_SUBDIR ${CMAKE_INSTALL_DATADIR}/skinspace)
+file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/share/skinspace/tools)
+foreach(d config lut tools/report)
+  if(NOT EXISTS ${CMAKE_CURRENT_BINARY_DIR}/share/skinspace/${d})
+    file(CREATE_LINK ${CMAKE_CURRENT_SOURCE_DIR}/${d} ${CMAKE_CURRENT_BINARY_DIR}/share/skinspace/${d} SYMBOLIC)
+  endif()
+endforeach()
+# Tests and fuzz replays read the source tree's files directly.
 set(SKINSPACE_ROOT_DIR "${CMAKE_CURRENT_SOURCE_DIR}")
 
 # The git version is refreshed at every build (tools/cmake/write_version.cmake).
@@ -52,15 +65,24 @@ function(skinspace_stage name)
     file(WRITE ${stub} "// generated: keeps the stage library non-empty\n")
   endif()
   add_library(skinspace_${name} STATIC ${srcs} ${stub})
-  target_include_directories(skinspace_${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  add_library(skinspace::${name} ALIAS skinspace_${name})
+  set_target_properties(skinspace_${name} PROPERTIES EXPORT_NAME ${name})
+  # Installed headers: <prefix>/include/skinspace/<stage>/*.h, included as
+  # <skinspace/<stage>/x.h>; inside, headers include each other as "<stage>/x.h".
+  target_include_directories(skinspace_${name} PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>
+                             $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/skinspace>
+                             $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_link_libraries(skinspace_${name} PUBLIC ${ARG_DEPS})
+  set_property(GLOBAL APPEND PROPERTY SKINSPACE_STAGES skinspace_${name})
 endfunction()
 
 skinspace_stage(core DEPS Threads::Threads)
 target_sources(skinspace_core PRIVATE ${SKINSPACE_VERSION_CPP})
 add_dependencies(skinspace_core skinspace_git_version)
-target_compile_definitions(skinspace_core PUBLIC
-  SKINSPACE_ROOT_DIR="${SKINSPACE_ROOT_DIR}" SKINSPACE_VERSION="${PROJECT_VERSION}")
+target_compile_definitions(skinspace_core PUBLIC SKINSPACE_VERSION="${PROJECT_VERSION}")
+set_source_files_properties(src/core/paths.cpp PROPERTIES COMPILE_DEFINITIONS
+  SKINSPACE_INSTALL_DATADIR="${CMAKE_INSTALL_FULL_DATADIR}/skinspace")
+target_link_libraries(skinspace_core PUBLIC ${CMAKE_DL_LIBS})
 skinspace_stage(config DEPS skinspace_core)
 if(TARGET tomlplusplus::tomlplusplus)
   target_link_libraries(skinspace_config PUBLIC tomlplusplus::tomlplusplus)
@@ -72,35 +94,46 @@ skinspace_stage(color DEPS skinspace_core PkgConfig::OCIO Eigen3::Eigen)
 set_source_files_properties(src/color/ciede2000_batch.cpp PROPERTIES
   COMPILE_OPTIONS "-fopenmp-simd;-fno-math-errno")
 skinspace_stage(mc DEPS skinspace_core OpenMP::OpenMP_CXX)
-skinspace_stage(table DEPS skinspace_physics skinspace_color skinspace_mc
-                Eigen3::Eigen OpenMP::OpenMP_CXX ${HDF5_CXX_LIBRARIES})
+# The table format (grid, table, table I/O, identity): core + HDF5 only, so a reader of tables
+# links no Monte Carlo, OCIO or MPI.
+skinspace_stage(table DEPS skinspace_core ${HDF5_CXX_LIBRARIES})
 target_include_directories(skinspace_table PUBLIC ${HDF5_INCLUDE_DIRS})
-# Single-threaded Eigen in the table stage: bitwise results independent of thread count.
-target_compile_definitions(skinspace_table PRIVATE EIGEN_DONT_PARALLELIZE)
+# The generator: bake, checkpoints, MPI, path reweighting, simulate.
+skinspace_stage(bake DEPS skinspace_table skinspace_physics skinspace_color skinspace_mc
+                Eigen3::Eigen OpenMP::OpenMP_CXX)
+# Single-threaded Eigen in the bake: bitwise results independent of thread count.
+target_compile_definitions(skinspace_bake PRIVATE EIGEN_DONT_PARALLELIZE)
 if(SKINSPACE_MPI)
-  # The C API only (src/table/mpi_bake.cpp); MPI_Init runs only under mpirun / srun.
+  # The C API only (src/bake/mpi_bake.cpp); MPI_Init runs only under mpirun / srun.
   find_package(MPI REQUIRED COMPONENTS CXX)
-  target_link_libraries(skinspace_table PUBLIC MPI::MPI_CXX)
-  target_compile_definitions(skinspace_table PUBLIC SKINSPACE_HAVE_MPI=1)
+  target_link_libraries(skinspace_bake PUBLIC MPI::MPI_CXX)
+  target_compile_definitions(skinspace_bake PUBLIC SKINSPACE_HAVE_MPI=1)
 endif()
-skinspace_stage(forward DEPS skinspace_table)
-skinspace_stage(inverse DEPS skinspace_forward)
-target_link_libraries(skinspace_inverse PUBLIC lz4)
-# The compact MLP beside the table maps (issue 5): single-threaded Eigen so training is bitwise
-# reproducible.
-skinspace_stage(mlp DEPS skinspace_inverse)
+skinspace_stage(forward DEPS skinspace_table skinspace_color Eigen3::Eigen)
+# The compact MLP (issue 5): network, losses, training; single-threaded Eigen so training is
+# bitwise reproducible. Below the inverse, which makes it one of its methods.
+skinspace_stage(mlp DEPS skinspace_forward OpenMP::OpenMP_CXX)
 target_compile_definitions(skinspace_mlp PRIVATE EIGEN_DONT_PARALLELIZE)
-skinspace_stage(image DEPS skinspace_inverse skinspace_mlp PkgConfig::OPENEXR PkgConfig::OIIO OpenMP::OpenMP_CXX)
+skinspace_stage(inverse DEPS skinspace_forward skinspace_mlp lz4 OpenMP::OpenMP_CXX)
+skinspace_stage(image DEPS skinspace_inverse PkgConfig::OPENEXR PkgConfig::OIIO OpenMP::OpenMP_CXX)
 find_package(nlohmann_json 3 REQUIRED)
 skinspace_stage(report DEPS skinspace_inverse nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX)
 
+# Everything: skinspace::skinspace.
 add_library(skinspace INTERFACE)
-target_link_libraries(skinspace INTERFACE skinspace_image skinspace_report)
+add_library(skinspace::skinspace ALIAS skinspace)
+target_link_libraries(skinspace INTERFACE skinspace_image skinspace_report skinspace_bake)
 
 file(GLOB cli_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tools/skinspace/*.cpp)
 add_executable(skinspace_cli ${cli_srcs})
 set_target_properties(skinspace_cli PROPERTIES OUTPUT_NAME skinspace)
 target_link_libraries(skinspace_cli PRIVATE skinspace CLI11::CLI11)
+
+if(SKINSPACE_PYTHON)
+  add_subdirectory(src/python)
+endif()
+
+include(tools/cmake/install.cmake)
 
 if(SKINSPACE_BUILD_BENCH)
   find_package(benchmark QUIET)

@@ -2,7 +2,8 @@
 // Branch-free float exp / cbrt / atan2 / sin / cos and a lane select, for loops that GCC and
 // Clang vectorise (`#pragma omp simd`): plain arithmetic and integer bit manipulation, no libm
 // calls (glibc's are scalar and would keep the loop scalar). Used by the colour batch path
-// (ciede2000_batch.cpp) and, through forward/fast_math.h, by the forward batch path. Each
+// (ciede2000_batch.cpp), the RGB cache's batch lookup and, through forward/fast_math.h, by the
+// forward batch path. The one home of the project's fast float math. Each
 // function states its valid domain; outside it the result is finite garbage, not a trap. None
 // is meant for NaN / Inf: callers screen those first. Pure functions, thread-safe.
 //
@@ -37,6 +38,30 @@ inline float select_f(bool c, float a, float b) {
     float out;
     std::memcpy(&out, &r, sizeof out);
     return out;
+}
+
+// The bits of a float as int32 (monotonic in x for x >= +0: range checks on the bits stay
+// integer compares, which vectorise where float compares under -ftrapping-math do not).
+inline int32_t bits_of(float x) {
+    int32_t i;
+    std::memcpy(&i, &x, sizeof i);
+    return i;
+}
+
+// ln x in float for a positive, normal, finite x: |error| < 1.1e-7 (1 + |ln x|) (checked
+// against double log over 1e-29 .. 1e29). x = m 2^e with m in [sqrt 1/2, sqrt 2), found in
+// integer arithmetic on the bits (e = floor(log2(x / sqrt 1/2))); ln m = 2 atanh(s),
+// s = (m - 1) / (m + 1), |s| <= 0.172, by its series to s^9 (truncation < 1e-9). No branches or
+// float compares, so a block loop over it vectorises; glibc's logf is a scalar call.
+inline float ln_f(float x) {
+    const int32_t i = bits_of(x);
+    const int32_t e = (i - 0x3f3504f3) >> 23;  // 0x3f3504f3 = bits of sqrt(1/2)
+    const int32_t mi = i - e * (1 << 23);
+    float m;
+    std::memcpy(&m, &mi, sizeof m);
+    const float s = (m - 1.0f) / (m + 1.0f), s2 = s * s;
+    const float series = 1.0f + s2 * (1.0f / 3 + s2 * (1.0f / 5 + s2 * (1.0f / 7 + s2 * (1.0f / 9))));
+    return float(e) * 0.693147181f + 2.0f * s * series;
 }
 
 // e^x in float for finite x. Relative error < 2e-7 for x in [-87, 88]; x is clamped into that

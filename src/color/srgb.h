@@ -24,6 +24,11 @@
 
 namespace skinspace {
 
+// The working colour space of the maps, the inverse and the forward map's RGB: linear Rec.709
+// primaries, D65 white, by its name in the shipped OCIO config (config/ocio/config.ocio). The
+// one owner of the name.
+inline constexpr const char* kWorkingColorSpace = "Linear Rec.709 (sRGB)";
+
 // Realised D65 / CIE 1931 2-degree white of ColorMatcher (5 nm CIE summation over 380-780 nm),
 // (0.9504296694, 1, 1.0888005470). A test recomputes it from config/data and checks it to 1e-12.
 const Eigen::Vector3d& srgb_white_xyz();

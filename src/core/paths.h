@@ -1,6 +1,14 @@
 #pragma once
-// Where the shipped config/ and lut/ are: $SKINSPACE_ROOT if set, else the source tree the
-// binary was built from (compiled in). Thread-safe (reads the environment only).
+// Where the shipped data (config/, lut/, tools/report/) is, found at run time:
+//   1. $SKINSPACE_ROOT when set (a source checkout or any folder with that layout);
+//   2. <dir>/share/skinspace for the nearest <dir> above the file that holds this code (the
+//      executable, or the Python extension module) that has one with config/model.toml: an
+//      install prefix (<prefix>/bin/skinspace, <prefix>/lib/python3/dist-packages/skinspace/),
+//      or a build tree (the build links <build>/share/skinspace/* to the source's folders);
+//   3. the install prefix's data folder (<prefix>/share/skinspace, compiled in), for programs
+//      that link the static libraries from anywhere else.
+// Nothing points into the source tree the library was built from. Thread-safe (the answer is
+// computed once).
 #include <string>
 
 namespace skinspace {

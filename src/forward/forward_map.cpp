@@ -16,20 +16,6 @@ namespace {
 constexpr double kXyzFloor = 1e-12;
 }  // namespace
 
-std::array<double, kParamCount> params_to_array(const SkinParams& p) {
-    return {p.melanin, p.eumelanin_ratio, p.blood, p.oxygenation, p.thickness_um};
-}
-
-SkinParams array_to_params(const std::array<double, kParamCount>& a) {
-    SkinParams p;
-    p.melanin = a[0];
-    p.eumelanin_ratio = a[1];
-    p.blood = a[2];
-    p.oxygenation = a[3];
-    p.thickness_um = a[4];
-    return p;
-}
-
 ForwardMap::ForwardMap(std::shared_ptr<const SkinTable> table, ColorInterpolation interpolation)
     : m_table(std::move(table)), m_interpolation(interpolation) {
     if (!m_table) throw std::invalid_argument("ForwardMap: null table");

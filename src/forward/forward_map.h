@@ -59,9 +59,6 @@ struct ForwardColor {
     bool clamped = false;  // some parameter was outside its range (or not finite) and clamped
 };
 
-std::array<double, kParamCount> params_to_array(const SkinParams& p);
-SkinParams array_to_params(const std::array<double, kParamCount>& a);
-
 class ForwardMap {
 public:
     explicit ForwardMap(std::shared_ptr<const SkinTable> table,

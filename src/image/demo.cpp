@@ -50,11 +50,11 @@ void write_srgb_png(const std::string& path, const std::vector<float>& rgb_linea
 
 }  // namespace
 
-DemoReport run_demo(const InverseMap& inverse, const RgbCache* cache, const DemoOptions& options) {
+DemoReport run_demo(const Inverter& inverter, const DemoOptions& options) {
     std::error_code ec;
     std::filesystem::create_directories(options.out_dir, ec);
     if (ec) throw std::runtime_error("cannot create the demo directory '" + options.out_dir + "': " + ec.message());
-    const ForwardMap& forward = inverse.forward();
+    const ForwardMap& forward = inverter.forward();
     const FaceMaps face = synthesize_face(options.width, options.height, options.seed);
     const size_t n = size_t(face.width) * size_t(face.height);
     std::array<const float*, kParamCount> p{};
@@ -99,17 +99,14 @@ DemoReport run_demo(const InverseMap& inverse, const RgbCache* cache, const Demo
     write_srgb_png(options.out_dir + "/albedo.png", rgb, face.width, face.height);
 
     TextureInvertOptions t;
-    t.method = options.method;
-    t.mlp = options.mlp;
     t.table_path = options.table_path;
     t.progress = options.progress;
-    rep.invert = invert_texture(inverse, cache, rep.albedo_path, rep.maps_path, t);
+    rep.invert = invert_texture(inverter, rep.albedo_path, rep.maps_path, t);
     rep.closure_median_de00 = rep.invert.residual_median_de00;
     rep.closure_p99_de00 = rep.invert.residual_p99_de00;
 
     LayeredExrReader maps(rep.maps_path);
     std::vector<float> got(n);
-    const char* names[kParamCount + 1] = {"melanin", "eumelanin_ratio", "blood", "oxygenation", "thickness_um", "occlusion"};
     for (int d = 0; d <= kParamCount; ++d) {
         maps.read_rows(0, face.height, {d < kParamCount ? kParamLayers[size_t(d)] : kOcclusionLayer}, {got.data()});
         const float* truth = d < kParamCount ? p[size_t(d)] : face.occlusion.data();
@@ -118,7 +115,7 @@ DemoReport run_demo(const InverseMap& inverse, const RgbCache* cache, const Demo
             abs_err[i] = std::fabs(double(got[i]) - double(truth[i]));
             rel_err[i] = abs_err[i] / std::max(1e-9, std::fabs(double(truth[i])));
         }
-        rep.errors.push_back({names[d], quantile(abs_err, 0.5), quantile(abs_err, 0.9), quantile(rel_err, 0.5)});
+        rep.errors.push_back({d < kParamCount ? kParamNames[size_t(d)] : kOcclusionName, quantile(abs_err, 0.5), quantile(abs_err, 0.9), quantile(rel_err, 0.5)});
     }
     if (options.previews) write_map_previews(rep.maps_path, options.out_dir + "/previews");
     return rep;

@@ -19,8 +19,6 @@ struct DemoOptions {
     int width = 1024, height = 1024;
     uint32_t seed = 1;
     std::string out_dir = "skinspace_demo";
-    std::string method = "cache";   // cache | flann | mlp (TextureInvertOptions::method)
-    const SkinMlp* mlp = nullptr;   // weights for method mlp
     std::string table_path;
     bool previews = false;
     bool progress = true;
@@ -38,7 +36,7 @@ struct DemoReport {
     std::string albedo_path, truth_path, maps_path;
 };
 
-DemoReport run_demo(const InverseMap& inverse, const RgbCache* cache, const DemoOptions& options);
+DemoReport run_demo(const Inverter& inverter, const DemoOptions& options);
 
 // The report as the text table `skinspace demo` prints.
 std::string format_demo_report(const DemoReport& report);

@@ -13,8 +13,9 @@ namespace skinspace {
 
 namespace {
 
-const char* const kMapNames[kParamCount + 1] = {"melanin", "eumelanin_ratio", "blood", "oxygenation", "thickness_um",
-                                                "occlusion"};
+// The editable maps: the five parameters, then occlusion.
+const std::array<const char*, kParamCount + 1> kMapNames = {kParamNames[0], kParamNames[1], kParamNames[2],
+                                                            kParamNames[3], kParamNames[4], kOcclusionName};
 
 std::string map_list() {
     std::string s;

@@ -27,6 +27,8 @@
 
 #include <half.h>
 
+#include "color/srgb.h"  // kWorkingColorSpace
+
 namespace skinspace {
 
 // Sets OpenEXR's global worker count (0 = none). Called by the CLI with the OpenMP thread count.
@@ -48,7 +50,7 @@ struct ExrWriteOptions {
     std::string compression = "zip";  // none | rle | zips | zip | piz (all lossless)
     int zip_level = 4;                // 1 (fast) .. 9 (small), for zip / zips
     ExrWindow display_window;         // default: the data window
-    std::string color_space = "Linear Rec.709 (sRGB)";
+    std::string color_space = kWorkingColorSpace;
     std::map<std::string, std::string> attributes;  // extra string attributes
 };
 

@@ -79,7 +79,7 @@ void reconstruct_albedo(const ForwardMap& forward, const std::string& maps_path,
     const bool has_occlusion = in.has_channel(kOcclusionLayer), has_mask = in.has_channel(kMaskLayer);
     const bool has_albedo = in.has_channel(kAlbedoLayers[0]) && in.has_channel(kAlbedoLayers[1]) &&
                             in.has_channel(kAlbedoLayers[2]);
-    WorkingSpaceConverter convert(options.ocio_config, options.color_space.empty() ? kWorkingColorSpaceName : options.color_space);
+    WorkingSpaceConverter convert(options.ocio_config, options.color_space.empty() ? kWorkingColorSpace : options.color_space);
 
     std::vector<ExrChannelSpec> channels = {{"R"}, {"G"}, {"B"}};
     for (double b : options.bands_nm) channels.push_back({band_name(b)});

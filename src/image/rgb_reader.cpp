@@ -18,7 +18,7 @@ namespace skinspace {
 
 namespace {
 
-constexpr const char* kLinear = "Linear Rec.709 (sRGB)";
+constexpr const char* kLinear = kWorkingColorSpace;
 constexpr const char* kTexture = "sRGB - Texture";
 
 void require_readable(const std::string& path) {

@@ -13,31 +13,11 @@
 #include "core/clock.h"
 #include "core/paths.h"
 #include "core/progress.h"
-#include "image/cache_texture.h"
 #include "image/map_layers.h"
 #include "image/rgb_reader.h"
 #include "image/working_space.h"
-#include "mlp/train_mlp.h"
 
 namespace skinspace {
-
-void invert_colors(const InverseMap& inverse, const RgbCache* cache, const std::string& method, CacheRefine refine,
-                   const float* rgb, size_t n, InverseResult* out, CacheTextureStats* stats, const SkinMlp* mlp) {
-    if (method == "flann") {
-        inverse.invert_batch(rgb, n, out);
-    } else if (method == "cache") {
-        if (!cache) throw std::invalid_argument("invert_colors: method cache needs a cache");
-        invert_with_cache(inverse, *cache, refine, rgb, n, out, 0.1, stats);
-    } else if (method == "mlp") {
-        if (!mlp) throw std::invalid_argument("invert_colors: method mlp needs MLP weights");
-        if (refine == CacheRefine::always)
-            mlp_invert_refined(*mlp, inverse, rgb, n, out);
-        else
-            mlp_invert(*mlp, inverse.forward(), rgb, n, out, inverse.options().in_gamut_de00);
-    } else {
-        throw std::invalid_argument("inverse method '" + method + "' is not one of: flann, cache, mlp");
-    }
-}
 
 namespace {
 
@@ -63,12 +43,8 @@ struct ResidualHistogram {
 
 }  // namespace
 
-TextureInvertSummary invert_texture(const InverseMap& inverse, const RgbCache* cache, const std::string& input,
-                                    const std::string& output, const TextureInvertOptions& options) {
-    if (options.method != "flann" && options.method != "cache" && options.method != "mlp")
-        throw std::invalid_argument("--method '" + options.method + "' is not one of: flann, cache, mlp");
-    if (options.method == "mlp" && !options.mlp) throw std::invalid_argument("invert_texture: method mlp needs MLP weights");
-    if (options.method == "cache" && !cache) throw std::invalid_argument("invert_texture: method cache needs a cache");
+TextureInvertSummary invert_texture(const Inverter& inverter, const std::string& input, const std::string& output,
+                                    const TextureInvertOptions& options) {
     if (options.strip_rows < 1) throw std::invalid_argument("invert_texture: strip_rows must be >= 1");
     using clock = std::chrono::steady_clock;
     TextureInvertSummary s;
@@ -86,12 +62,12 @@ TextureInvertSummary invert_texture(const InverseMap& inverse, const RgbCache* c
     if (!options.mask_path.empty()) mask = read_mask_image(options.mask_path, width, height);
 
     ExrWriteOptions exr = options.exr;
-    exr.color_space = kWorkingColorSpaceName;
+    exr.color_space = kWorkingColorSpace;
     exr.attributes[kAttrSource] = input;
     exr.attributes[kAttrSourceSpace] = s.source_color_space;
     exr.attributes[kAttrTable] = options.table_path;
-    exr.attributes[kAttrTableId] = hex64(table_identity(inverse.forward().table()));
-    exr.attributes[kAttrMethod] = options.method;
+    exr.attributes[kAttrTableId] = hex64(table_identity(inverter.forward().table()));
+    exr.attributes[kAttrMethod] = inverse_method_name(inverter.method());
     exr.attributes[kAttrVersion] = version_string();
     exr.attributes[kAttrCreated] = utc_now_iso8601();
     std::vector<ExrChannelSpec> channels;
@@ -139,7 +115,7 @@ TextureInvertSummary invert_texture(const InverseMap& inverse, const RgbCache* c
             }
             todo = todo_rgb.data();
         }
-        invert_colors(inverse, cache, options.method, options.refine, todo, m, results.data(), &s.cache, options.mlp);
+        inverter.invert(todo, m, results.data(), &s.cache);
         auto t3 = clock::now();
         // Planes: albedo 0-2, params 3-7, occlusion 8, residual 9, in_gamut 10, then with a
         // mask fit.mask 11; the uncertainties follow (the channel order above).

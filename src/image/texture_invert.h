@@ -11,24 +11,16 @@
 // negative, zero, out of the skin gamut) never stop a run: they get finite params (the
 // prior's centre for non-finite input), in_gamut 0, and are counted in the summary.
 //
-// Methods: "flann" = InverseMap::invert_batch (kNN + fit; each distinct colour of a strip once);
-// "cache" = the RGB-cube cache's fast path (cache_texture.h): trilinear lookup, the residual
-// through the float forward map, and the fit only where the cache cell is untrusted or missed
-// (`refine`), each distinct such colour once; "mlp" = the compact network's encoder
-// (mlp/train_mlp.h mlp_invert: no fit, residual through the table's forward map, no
-// uncertainties; with refine = always, the table inverse's fit from the encoder's output),
-// `mlp` must be non-null.
+// Method: any Inverter (inverse/inverter.h: flann, cache, mlp), called once a strip; its name is
+// recorded in the maps' attributes.
 //
 // Output is atomic (LayeredExrWriter); a failure or Ctrl-C leaves no file at `output`.
 // Thread-safety: runs OpenMP inside; call from one thread.
 #include <cstdint>
 #include <string>
 
-#include "image/cache_texture.h"
 #include "image/exr_layers.h"
-#include "inverse/inverse_map.h"
-#include "inverse/rgb_cache.h"
-#include "mlp/skin_mlp.h"
+#include "inverse/inverter.h"
 
 namespace skinspace {
 
@@ -41,9 +33,6 @@ inline ExrWriteOptions default_map_exr_options() {
 }
 
 struct TextureInvertOptions {
-    std::string method = "cache";          // flann | cache | mlp
-    const SkinMlp* mlp = nullptr;          // the weights for method mlp
-    CacheRefine refine = CacheRefine::untrusted;
     std::string color_space;               // source space (OCIO name); "" = the reader's default
     std::string ocio_config;               // "" = $OCIO if set, else the shipped config
     std::string layer;                     // EXR layer of the input ("" = auto)
@@ -66,18 +55,12 @@ struct TextureInvertSummary {
     std::string source_color_space;
     uint64_t pixels = 0, inverted = 0, in_gamut = 0;
     uint64_t non_finite = 0, non_positive = 0;  // bad input pixels (flagged, in_gamut 0)
-    CacheTextureStats cache;                    // method cache: lookups taken, refined, missed
+    InverterStats cache;                        // method cache: lookups taken, refined, missed
     double residual_median_de00 = 0, residual_p99_de00 = 0;  // over inverted, finite pixels
     double seconds_read = 0, seconds_convert = 0, seconds_invert = 0, seconds_write = 0;
 };
 
-TextureInvertSummary invert_texture(const InverseMap& inverse, const RgbCache* cache, const std::string& input,
-                                    const std::string& output, const TextureInvertOptions& options);
-
-// Inverts n working-space colours (n x 3, row-major) by `method` ("flann", "cache" or "mlp";
-// cache must be non-null for "cache", mlp for "mlp").
-void invert_colors(const InverseMap& inverse, const RgbCache* cache, const std::string& method, CacheRefine refine,
-                   const float* rgb, size_t n, InverseResult* out, CacheTextureStats* stats = nullptr,
-                   const SkinMlp* mlp = nullptr);
+TextureInvertSummary invert_texture(const Inverter& inverter, const std::string& input, const std::string& output,
+                                    const TextureInvertOptions& options);
 
 }  // namespace skinspace

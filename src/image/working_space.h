@@ -12,10 +12,9 @@
 #include <string>
 
 #include "color/ocio_convert.h"
+#include "color/srgb.h"  // kWorkingColorSpace
 
 namespace skinspace {
-
-inline constexpr const char* kWorkingColorSpaceName = "Linear Rec.709 (sRGB)";
 
 class WorkingSpaceConverter {
 public:

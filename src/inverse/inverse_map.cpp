@@ -7,6 +7,8 @@
 #include <stdexcept>
 #include <unordered_map>
 
+#include "core/color_key.h"
+
 #include "color/ciede2000.h"
 #include "color/cielab.h"
 #include "color/srgb.h"
@@ -148,10 +150,7 @@ InverseResult InverseMap::finish(const Eigen::Vector3d& rgb, const Eigen::Vector
     for (int d = 0; d < kParamCount; ++d) u[d] = fit.x[d];
     r.params = m_forward->from_warped(u);
     r.occlusion = std::exp(fit.x[kParamCount]);
-    r.residual_de00 = ciede2000(fit.lab, lab_target);
-    if (!std::isfinite(r.residual_de00)) r.residual_de00 = kInvalidResidual;
-    bool positive = rgb.minCoeff() > 0;
-    r.in_gamut = valid && positive && r.residual_de00 < m_options.in_gamut_de00;
+    set_residual(r, ciede2000(fit.lab, lab_target), valid && rgb.minCoeff() > 0, m_options.in_gamut_de00);
     return r;
 }
 
@@ -363,24 +362,10 @@ void InverseMap::invert_batch(const float* rgb, size_t n, InverseResult* out) co
     std::vector<uint32_t> first(n);  // index of the first pixel of the same colour
     std::vector<uint32_t> unique;
     {
-        struct Key {
-            uint32_t c[3];
-            bool operator==(const Key& o) const { return c[0] == o.c[0] && c[1] == o.c[1] && c[2] == o.c[2]; }
-        };
-        struct Hash {
-            size_t operator()(const Key& k) const {
-                uint64_t h = k.c[0] * 0x9E3779B97F4A7C15ull;
-                h ^= (h >> 29) + k.c[1] * 0xBF58476D1CE4E5B9ull;
-                h ^= (h >> 31) + k.c[2] * 0x94D049BB133111EBull;
-                return size_t(h ^ (h >> 32));
-            }
-        };
-        std::unordered_map<Key, uint32_t, Hash> seen;
+        std::unordered_map<ColorKey, uint32_t, ColorKeyHash> seen;
         seen.reserve(std::min<size_t>(n, 1 << 20));
         for (size_t i = 0; i < n; ++i) {
-            Key key;
-            std::memcpy(key.c, rgb + 3 * i, sizeof key.c);
-            auto [it, inserted] = seen.emplace(key, uint32_t(i));
+            auto [it, inserted] = seen.emplace(ColorKey::of(rgb + 3 * i), uint32_t(i));
             if (inserted) unique.push_back(uint32_t(i));
             first[i] = it->second;
         }

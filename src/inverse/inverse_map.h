@@ -46,6 +46,7 @@
 // Throws (constructor): std::invalid_argument for bad options (k < 1, empty occlusion levels,
 // levels outside (0, 1]).
 #include <array>
+#include <cmath>
 #include <memory>
 #include <string>
 #include <vector>
@@ -96,6 +97,13 @@ struct InverseResult {
     std::array<double, kParamCount> uncertainty{};  // natural units, per parameter
     double occlusion_uncertainty = 0;
 };
+
+// The finish every method shares: the residual (kInvalidResidual when not finite) and the
+// in-gamut rule, valid input (finite, every channel > 0) and residual < in_gamut_de00.
+inline void set_residual(InverseResult& r, double residual_de00, bool valid_input, double in_gamut_de00) {
+    r.residual_de00 = std::isfinite(residual_de00) ? residual_de00 : kInvalidResidual;
+    r.in_gamut = valid_input && r.residual_de00 < in_gamut_de00;
+}
 
 // FNV-1a 64 over kInverseAlgorithmVersion and every option that changes a result.
 uint64_t inverse_identity(const InverseOptions& options);

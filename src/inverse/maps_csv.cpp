@@ -168,48 +168,11 @@ void check_working(const RgbCsv& in, const std::vector<float>& rgb_working) {
 
 }  // namespace
 
-std::string invert_csv(const InverseMap& inverse, const RgbCsv& in, const std::vector<float>& rgb_working) {
+std::string invert_csv(const Inverter& inverter, const RgbCsv& in, const std::vector<float>& rgb_working) {
     check_working(in, rgb_working);
     std::vector<InverseResult> res(in.rgb.size() / 3);
-    inverse.invert_batch(rgb_working.data(), res.size(), res.data());
+    inverter.invert(rgb_working.data(), res.size(), res.data());
     return results_csv(in, res);
-}
-
-std::string invert_csv(const InverseMap& inverse, const RgbCache& cache, CacheRefine refine, const RgbCsv& in,
-                       const std::vector<float>& rgb_working) {
-    check_working(in, rgb_working);
-    std::vector<InverseResult> res(in.rgb.size() / 3);
-    cache.invert_batch(inverse, rgb_working.data(), res.size(), res.data(), refine, true);
-    return results_csv(in, res);
-}
-
-std::optional<RgbCache> load_usable_cache(const InverseMap& inverse, const std::string& path, std::string& why) {
-    if (!std::filesystem::exists(path)) {
-        why = "there is none";
-        return std::nullopt;
-    }
-    try {
-        return RgbCache::load(path, inverse.forward().table(), &inverse);
-    } catch (const std::exception& e) {
-        why = std::string("it cannot be used (") + e.what() + ")";
-        return std::nullopt;
-    }
-}
-
-RgbCache load_or_build_cache(const InverseMap& inverse, const std::string& table_path) {
-    const std::string p = cache_path_for(table_path.empty() ? default_table_path() : table_path);
-    std::string why;
-    if (auto c = load_usable_cache(inverse, p, why)) return std::move(*c);
-    // A one-off cache for one CSV: coarse and without continuation passes, so it costs seconds;
-    // the refinement of untrusted cells keeps the output accurate.
-    RgbCacheOptions o;
-    o.resolution = 32;
-    o.continuation_passes = 0;
-    std::fprintf(stderr,
-                 "skinspace: note: RGB cache '%s': %s; building a coarse one (%d^3) in memory (build and save "
-                 "the full one with `skinspace build-cache%s%s`)\n",
-                 p.c_str(), why.c_str(), o.resolution, table_path.empty() ? "" : " --table ", table_path.c_str());
-    return RgbCache::build(inverse, o);
 }
 
 std::string results_csv(const RgbCsv& in, const std::vector<InverseResult>& res) {
@@ -247,30 +210,6 @@ std::string results_csv(const RgbCsv& in, const std::vector<InverseResult>& res)
         s += '\n';
     }
     return s;
-}
-
-RgbCache load_or_build_full_cache(const InverseMap& inverse, const std::string& table_path, bool progress) {
-    const std::string p = cache_path_for(table_path.empty() ? default_table_path() : table_path);
-    // A cache is saved only for the default inverse: one solved under other options (e.g.
-    // another --unoccluded-prior) is built for this run and kept in memory, so that it does not
-    // replace the shared one.
-    const bool shared = inverse.identity() == inverse_identity(InverseOptions{});
-    std::string why = "the inverse options differ from the defaults";
-    if (shared)
-        if (auto c = load_usable_cache(inverse, p, why)) return std::move(*c);
-    std::fprintf(stderr, "skinspace: note: RGB cache '%s': %s; building it (64^3, about 10 s)\n", p.c_str(),
-                 why.c_str());
-    RgbCacheOptions o;
-    o.progress = progress;
-    RgbCache cache = RgbCache::build(inverse, o);
-    if (!shared) return cache;
-    try {
-        cache.save(p);
-        std::fprintf(stderr, "skinspace: note: saved the RGB cache to '%s'\n", p.c_str());
-    } catch (const std::exception& e) {
-        std::fprintf(stderr, "skinspace: note: could not save the RGB cache (%s); it is used from memory\n", e.what());
-    }
-    return cache;
 }
 
 }  // namespace skinspace

@@ -26,14 +26,12 @@
 #include <string>
 #include <vector>
 
+#include "color/srgb.h"  // kWorkingColorSpace
 #include "core/csv_table.h"
-#include "inverse/inverse_map.h"
-#include "inverse/rgb_cache.h"
+#include "inverse/inverter.h"
 
 namespace skinspace {
 
-// The working colour space of the maps (an OCIO name of config/ocio/config.ocio).
-constexpr const char* kWorkingColorSpace = "Linear Rec.709 (sRGB)";
 
 // Values of a named column, including the first (abscissa) column of the CsvTable; throws
 // std::runtime_error "PATH: no column named 'name' (columns: ...)" when absent.
@@ -64,25 +62,8 @@ struct RgbCsv {
 RgbCsv read_rgb_csv(const std::string& path);
 // The output CSV text of `skinspace invert`. rgb_working: n x 3 linear sRGB (the input
 // converted to kWorkingColorSpace); the r,g,b columns echo in.rgb.
-std::string invert_csv(const InverseMap& inverse, const RgbCsv& in, const std::vector<float>& rgb_working);
-// The output CSV text of `skinspace invert` from results computed elsewhere (one per input row;
-// e.g. the MLP inverse, `--method mlp`).
+std::string invert_csv(const Inverter& inverter, const RgbCsv& in, const std::vector<float>& rgb_working);
+// The same text from results computed elsewhere (one per input row).
 std::string results_csv(const RgbCsv& in, const std::vector<InverseResult>& res);
-// The same table by the RGB cache (`--method cache`): RgbCache::invert_batch with FLANN fallback
-// for colours the cache misses; `refine`: when the fit runs from the interpolated start.
-std::string invert_csv(const InverseMap& inverse, const RgbCache& cache, CacheRefine refine, const RgbCsv& in,
-                       const std::vector<float>& rgb_working);
-// The cache at `path` when it exists and is usable for `inverse` (built from its table, solved
-// by an inverse of the same identity); otherwise nullopt, with the reason in `why`.
-std::optional<RgbCache> load_usable_cache(const InverseMap& inverse, const std::string& path, std::string& why);
-// The cache for `--method cache`: `<table>.cache` (cache_path_for) when load_usable_cache takes
-// it, else a coarse one (32^3, no continuation) built in
-// memory with a note on stderr.
-RgbCache load_or_build_cache(const InverseMap& inverse, const std::string& table_path);
-// For textures (millions of colours, where a coarse cache's untrusted cells would cost more
-// than a full build): loads <table>.cache when load_usable_cache takes it; otherwise builds the
-// full default cache (64^3, ~9 s on 2 cores) and, for the default inverse options only, saves it
-// there atomically when the directory is writable (a note on stderr says which).
-RgbCache load_or_build_full_cache(const InverseMap& inverse, const std::string& table_path, bool progress);
 
 }  // namespace skinspace

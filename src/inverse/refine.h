@@ -50,7 +50,7 @@ constexpr int kFitDims = kParamCount + 1;  // u (5) and ln o
 using FitVector = Eigen::Matrix<double, kFitDims, 1>;
 
 struct FitPrior {
-    std::array<double, kParamCount> center_value = {0.1, 0.74, 0.03, 0.75, 130};  // natural units
+    std::array<double, kParamCount> center_value = kTypicalSkinCenter;  // natural units
     std::array<double, kParamCount> weight = {0.3, 0.3, 0.3, 0.3, 0.3};            // dE^2 per span^2
     double occlusion_weight = 0.1;   // dE^2 per (ln o - ln occlusion_center)^2
     double occlusion_center = 0.8;   // o the prior pulls towards, in (0, 1]
@@ -61,8 +61,8 @@ struct FitPrior {
     // Typical skin (MODEL.md) and the wall around it: outside [typical_min, typical_max] the
     // cost grows by outside_weight (dE^2 per span^2) times the squared distance out, so a
     // solution leaves the typical corner only where the colour cannot be matched inside it.
-    std::array<double, kParamCount> typical_min = {0.005, 0.70, 0.001, 0.6, 50};
-    std::array<double, kParamCount> typical_max = {0.43, 0.78, 0.2, 0.9, 250};
+    std::array<double, kParamCount> typical_min = kTypicalSkinMin;
+    std::array<double, kParamCount> typical_max = kTypicalSkinMax;
     double typical_min_occlusion = 0.1;
     double outside_weight = 30;
 };

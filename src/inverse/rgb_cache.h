@@ -49,14 +49,18 @@
 #include <vector>
 
 #include "inverse/inverse_map.h"
+#include "table/table_identity.h"
 
 namespace skinspace {
 
 constexpr int kRgbCacheFormatVersion = 2;  // 2: records the inverse identity
 
-// FNV-1a 64 over a table's grid description, wavelengths and node XYZ (what the forward map's
-// colours, hence the inverse, depend on), seeded with its provenance seed and created_utc.
-uint64_t table_identity(const SkinTable& table);
+// Above this residual (dE00) a lookup in an untrusted cell is refined by the fit (the batch
+// path, cache_batch.h), and a refined fit is retried from the nearest solved corner and then by
+// the full FLANN path: a third of the issue 4 p99 target, well above the median fit residual
+// (~0.003 on the test table). The one owner of the threshold.
+constexpr double kRefineAboveDe00 = 0.1;
+
 // "<table_path>.cache"
 std::string cache_path_for(const std::string& table_path);
 
@@ -98,7 +102,7 @@ public:
     int resolution() const { return m_n; }
     uint64_t table_id() const { return m_table_id; }
     uint64_t inverse_id() const { return m_inverse_id; }
-    size_t points() const { return m_x.size() / kStride; }
+    size_t points() const { return m_x.size() / Slot::stride; }
     size_t solved_points() const;
     double in_gamut_de00() const { return m_in_gamut_de00; }
 
@@ -119,7 +123,7 @@ public:
     // true residual through the forward map, uncertainties interpolated from the lattice.
     // A miss falls back to inverse.invert (FLANN) when `fallback`, else gives the prior centre,
     // o = 1, residual kInvalidResidual, in_gamut 0. `inverse` must be on the cache's table.
-    // With refinement, a fit that ends above 0.1 dE00 is retried from the nearest solved
+    // With refinement, a fit that ends above kRefineAboveDe00 is retried from the nearest solved
     // corner's solution and then (with `fallback`) by inverse.invert; the best match is kept.
     InverseResult invert(const InverseMap& inverse, const Eigen::Vector3d& rgb, CacheRefine refine,
                          bool fallback = true) const;
@@ -127,13 +131,23 @@ public:
                       CacheRefine refine, bool fallback = true) const;
 
 private:
-    // floats per point: u[5], ln o, trusted flag of the cell with this lower corner, valid (1/0)
-    static constexpr int kStride = 8;
-    static constexpr int kAux = kFitDims + 1;  // per point: 6 uncertainties, fit residual dE00
+    // The floats of one lattice point in m_x: the fit vector (u[5] warped, ln o), the trusted
+    // flag of the cell whose lower corner it is, and valid (1 solved / 0 unsolved).
+    struct Slot {
+        enum : int { u = 0, ln_o = kParamCount, trusted = kFitDims, valid = kFitDims + 1, stride };
+    };
+    // The floats of one point in m_aux: the six InverseResult uncertainties (the parameters,
+    // then occlusion; natural units), then the fit's residual dE00.
+    struct AuxSlot {
+        enum : int { uncertainty = 0, residual = kFitDims, stride };
+    };
     // Trilinear sum over the 8 corners of the colour's cell: acc[0..7] = sum w_c x_c (acc[7] =
     // the weight of the solved corners), w = the corner weights, base = the lower corner.
     // False when the colour is outside the lattice or invalid.
-    bool interpolate(const float rgb[3], float acc[kStride], float w[8], size_t& base) const;
+    bool interpolate(const float rgb[3], float acc[Slot::stride], float w[8], size_t& base) const;
+    // The uncertainties at corner weights w of the cell with lower corner `base`, over its
+    // solved corners, times inv (1 / their total weight): the one interpolation of them.
+    void interpolate_uncertainty(size_t base, const float w[8], float inv, float out[kFitDims]) const;
     void init_derived();
     Eigen::Vector3d point_rgb(size_t point) const;
     void continuation(const InverseMap& inverse, const std::vector<size_t>& todo, const RgbCacheOptions& opt);
@@ -149,8 +163,8 @@ private:
     std::array<Warp, kParamCount> m_warp{};
     float m_minf[3] = {0, 0, 0}, m_inv_stepf[3] = {1, 1, 1};
     size_t m_corner[8] = {};   // point offset of corner c (bit 2 = w, bit 1 = c1, bit 0 = c2)
-    std::vector<float> m_x;    // points x kStride; an unsolved point is all zeros (valid 0)
-    std::vector<float> m_aux;  // points x kAux: uncertainty per parameter, then occlusion
+    std::vector<float> m_x;    // points x Slot::stride; an unsolved point is all zeros (valid 0)
+    std::vector<float> m_aux;  // points x AuxSlot::stride
 };
 
 }  // namespace skinspace

@@ -9,8 +9,8 @@
 
 #include "color/fast_math_f.h"
 #include "core/atomic_file.h"
-#include "core/checksum.h"
-#include "inverse/rgb_cache.h"
+#include "core/binary_io.h"
+#include "table/table_identity.h"
 
 namespace skinspace {
 
@@ -76,75 +76,12 @@ void run_block(const DenseNet<float>& net, const float* X, int m, std::vector<fl
     }
 }
 
-class Writer {
-public:
-    template <typename T>
-    void put(const T& v) {
-        m_buf.append(reinterpret_cast<const char*>(&v), sizeof v);
-    }
-    void put_str(const std::string& s) {
-        put<uint64_t>(s.size());
-        m_buf += s;
-    }
-    template <typename T>
-    void put_vec(const std::vector<T>& v) {
-        put<uint64_t>(v.size());
-        m_buf.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
-    }
-    std::string& buf() { return m_buf; }
-
-private:
-    std::string m_buf;
-};
-
-class Reader {
-public:
-    Reader(const std::string& buf, size_t end, std::string path) : m_buf(buf), m_end(end), m_path(std::move(path)) {}
-    template <typename T>
-    T get() {
-        need(sizeof(T));
-        T v;
-        std::memcpy(&v, m_buf.data() + m_pos, sizeof v);
-        m_pos += sizeof v;
-        return v;
-    }
-    std::string get_str() {
-        const uint64_t n = get<uint64_t>();
-        need(n);
-        std::string s = m_buf.substr(m_pos, n);
-        m_pos += n;
-        return s;
-    }
-    template <typename T>
-    std::vector<T> get_vec(uint64_t max_count = 1u << 26) {
-        const uint64_t n = get<uint64_t>();
-        if (n > max_count) fail("array of " + std::to_string(n) + " entries is implausible");
-        need(n * sizeof(T));
-        std::vector<T> v(n);
-        std::memcpy(v.data(), m_buf.data() + m_pos, n * sizeof(T));
-        m_pos += n * sizeof(T);
-        return v;
-    }
-    [[noreturn]] void fail(const std::string& what) const {
-        throw std::runtime_error(m_path + ": not a valid MLP weights file (" + what +
-                                 "); retrain with `skinspace train-mlp`");
-    }
-
-private:
-    void need(uint64_t n) const {
-        if (n > m_end - m_pos) fail("truncated");
-    }
-    const std::string& m_buf;
-    size_t m_end, m_pos = 0;
-    std::string m_path;
-};
-
-void put_net(Writer& w, const DenseNet<float>& net) {
+void put_net(BinaryWriter& w, const DenseNet<float>& net) {
     w.put_vec(net.sizes());
     w.put_vec(net.params());
 }
 
-DenseNet<float> get_net(Reader& r, int inputs, int outputs, const char* name) {
+DenseNet<float> get_net(BinaryReader& r, int inputs, int outputs, const char* name) {
     std::vector<int> sizes = r.get_vec<int>(64);
     if (sizes.size() < 2 || sizes.front() != inputs || (outputs > 0 && sizes.back() != outputs))
         r.fail(std::string(name) + " has the wrong input / output sizes");
@@ -200,18 +137,17 @@ void SkinMlp::encode(const float* rgb, size_t n, float* fit, bool* valid) const 
     }
 }
 
-void SkinMlp::invert_batch(const float* rgb, size_t n, InverseResult* out) const {
+void SkinMlp::estimate(const float* rgb, size_t n, SkinParams* params, double* occlusion, bool* valid_out) const {
     std::vector<float> fit(6 * n);
     std::vector<char> valid(n);
     encode(rgb, n, fit.data(), reinterpret_cast<bool*>(valid.data()));
     for (size_t i = 0; i < n; ++i) {
-        InverseResult r;
-        std::array<double, kParamCount> a;
+        ParamArray a;
         for (int d = 0; d < kParamCount; ++d)
             a[size_t(d)] = valid[i] ? warp_inverse(warp[size_t(d)], fit[6 * i + size_t(d)]) : invalid_params[size_t(d)];
-        r.params = array_to_params(a);
-        r.occlusion = valid[i] ? std::exp(double(fit[6 * i + 5])) : 1.0;
-        out[i] = r;
+        params[i] = array_to_params(a);
+        occlusion[i] = valid[i] ? std::exp(double(fit[6 * i + 5])) : 1.0;
+        if (valid_out) valid_out[i] = valid[i];
     }
 }
 
@@ -262,8 +198,8 @@ void SkinMlp::decode_params(const SkinParams* p, size_t n, float* ln_rgb, float*
 }
 
 void SkinMlp::save(const std::string& path) const {
-    Writer w;
-    w.buf().append(kMagic, sizeof kMagic);
+    BinaryWriter w;
+    w.put_bytes(kMagic, sizeof kMagic);
     w.put<uint32_t>(kMlpFormatVersion);
     w.put<uint32_t>(sizeof(float));
     w.put<uint32_t>(sizeof(double));
@@ -289,9 +225,8 @@ void SkinMlp::save(const std::string& path) const {
     w.put_str(provenance.options);
     w.put_str(provenance.code_version);
     w.put_str(provenance.created_utc);
-    const uint64_t sum = fnv1a64(w.buf().data(), w.buf().size());
-    w.put(sum);
-    write_file_atomically(path, w.buf());
+    w.put_checksum();
+    write_file_atomically(path, w.bytes());
 }
 
 SkinMlp SkinMlp::load(const std::string& path, const SkinTable* table) {
@@ -302,15 +237,13 @@ SkinMlp SkinMlp::load(const std::string& path, const SkinTable* table) {
     const std::string buf = ss.str();
     if (buf.size() < sizeof kMagic + 8 || std::memcmp(buf.data(), kMagic, sizeof kMagic) != 0)
         throw std::runtime_error(path + ": not an MLP weights file (no SKMLPWTS magic); train one with `skinspace train-mlp`");
-    uint64_t stored;
-    std::memcpy(&stored, buf.data() + buf.size() - 8, 8);
-    Reader r(buf, buf.size() - 8, path);
+    BinaryReader r(buf, buf.size() - 8, path, "MLP weights file", "; retrain with `skinspace train-mlp`");
     r.get<uint64_t>();  // magic (checked above)
     const uint32_t version = r.get<uint32_t>();
     if (version != kMlpFormatVersion)
         r.fail("format version " + std::to_string(version) + ", this build reads " + std::to_string(kMlpFormatVersion));
     if (r.get<uint32_t>() != sizeof(float) || r.get<uint32_t>() != sizeof(double)) r.fail("float / double sizes differ");
-    if (fnv1a64(buf.data(), buf.size() - 8) != stored) r.fail("checksum mismatch: the file is corrupt");
+    if (!binary_checksum_ok(buf)) r.fail("checksum mismatch: the file is corrupt");
     SkinMlp m;
     m.table_id = r.get<uint64_t>();
     m.table_created = r.get_str();

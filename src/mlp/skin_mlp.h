@@ -7,13 +7,12 @@
 //            (5 -> hidden -> 3 + C, tanh), so spectrum = exp(mean_ln_r + coef . basis).
 // Coordinates and losses: mlp_loss.h. Architecture, data, timings, accuracy: lut/README.md.
 //
-// Bad input: a non-finite channel gives the prior centre of FitPrior (InverseMap's convention),
+// Bad input: a non-finite channel gives the centre of typical skin (InverseMap's convention),
 // o = 1, flagged invalid; channels <= 0 are floored at 1e-6 (the result is clamped by the
 // sigmoid into the box, so every output is inside the table's ranges).
 //
 // Weights file (`<table stem>_mlp.bin`, mlp_path_for): little-endian binary, magic "SKMLPWTS",
-// format version, sizeof(float) / sizeof(double), the table identity (rgb_cache.h
-// table_identity) and its created_utc, the two nets (sizes and float parameters), the scaling,
+// format version, sizeof(float) / sizeof(double), the table identity (table/table_identity.h) and its created_utc, the two nets (sizes and float parameters), the scaling,
 // warps, the PCA basis and mean, provenance (seed, training seconds, options), then an FNV-1a 64
 // checksum of all preceding bytes. Written atomically. load() refuses a wrong magic, version,
 // sizes, checksum or truncation, and (with a table) weights trained on another table, each with
@@ -27,7 +26,6 @@
 #include <vector>
 
 #include "forward/forward_map.h"
-#include "inverse/inverse_map.h"
 #include "mlp/dense_net.h"
 #include "mlp/mlp_loss.h"
 
@@ -55,17 +53,19 @@ public:
     std::vector<double> wavelengths_nm;
     std::vector<float> mean_ln_r, basis;  // W; C x W (the table's PCA)
     MlpProvenance provenance;
-    // Prior centre for invalid input (natural units; FitPrior's default).
-    std::array<double, kParamCount> invalid_params = FitPrior{}.center_value;
+    // Answer for invalid input (natural units): the centre of typical skin, as the table
+    // inverse's prior gives.
+    ParamArray invalid_params = kTypicalSkinCenter;
 
     int components() const { return int(mean_ln_r.empty() ? 0 : basis.size() / mean_ln_r.size()); }
 
     // rgb: n x 3 linear sRGB -> fit: n x 6 (warped u, then ln o). valid (n flags, may be null):
     // false for a non-finite input.
     void encode(const float* rgb, size_t n, float* fit, bool* valid = nullptr) const;
-    // Parameters and occlusion; residual_de00 left at kInvalidResidual, in_gamut false,
-    // uncertainties 0 (the caller measures the residual: mlp_invert in mlp_invert.h).
-    void invert_batch(const float* rgb, size_t n, InverseResult* out) const;
+    // Natural-unit parameters and occlusion of n colours (the encoder, warped back); invalid
+    // input gets invalid_params and o = 1. valid (may be null) as encode(). The residual is
+    // the caller's: mlp_invert (inverse/mlp_invert.h) measures it through the forward map.
+    void estimate(const float* rgb, size_t n, SkinParams* params, double* occlusion, bool* valid = nullptr) const;
     // u: n x 5 warped -> ln_rgb: n x 3 (albedo, o = 1); spectra (n x W, may be null): R.
     void decode(const float* u, size_t n, float* ln_rgb, float* spectra = nullptr) const;
     // The same from natural-unit parameters (clamped into the box).

@@ -9,12 +9,9 @@
 
 #include <Eigen/Dense>
 
-#include "color/ciede2000.h"
-#include "color/cielab.h"
-#include "color/srgb.h"
 #include "core/clock.h"
 #include "core/paths.h"
-#include "inverse/rgb_cache.h"
+#include "table/table_identity.h"
 #include "mc/rng.h"
 
 namespace skinspace {
@@ -85,12 +82,11 @@ struct Data {
 Data make_data(const ForwardMap& f, const MlpTrainOptions& o, const MlpScaling& sc) {
     const SkinTable& tab = f.table();
     const size_t N = o.samples, C = size_t(tab.pca_components), W = tab.wavelengths();
-    FitPrior prior;
     std::array<double, 5> tlo, thi;
     for (int d = 0; d < 5; ++d) {
         const Axis& ax = tab.grid.axes[size_t(d)];
-        tlo[size_t(d)] = warp_forward(ax.warp, std::clamp(prior.typical_min[size_t(d)], ax.min, ax.max));
-        thi[size_t(d)] = warp_forward(ax.warp, std::clamp(prior.typical_max[size_t(d)], ax.min, ax.max));
+        tlo[size_t(d)] = warp_forward(ax.warp, std::clamp(kTypicalSkinMin[size_t(d)], ax.min, ax.max));
+        thi[size_t(d)] = warp_forward(ax.warp, std::clamp(kTypicalSkinMax[size_t(d)], ax.min, ax.max));
     }
     std::vector<SkinParams> p(N);
     Data D;
@@ -325,53 +321,6 @@ SkinMlp train_skin_mlp(const ForwardMap& f, const MlpTrainOptions& o, MlpTrainRe
     m.provenance.created_utc = utc_now_iso8601();
     if (report) *report = rep;
     return m;
-}
-
-void mlp_invert(const SkinMlp& mlp, const ForwardMap& f, const float* rgb, size_t n, InverseResult* out,
-                double in_gamut_de00) {
-    mlp.invert_batch(rgb, n, out);
-    std::vector<SkinParams> p(n);
-    for (size_t i = 0; i < n; ++i) p[i] = out[i].params;
-    std::vector<ForwardColor> col(n);
-    f.colors(p.data(), n, col.data());
-#pragma omp parallel for schedule(static)
-    for (long li = 0; li < long(n); ++li) {
-        const size_t i = size_t(li);
-        const float* c = rgb + 3 * i;
-        if (!(std::isfinite(c[0]) && std::isfinite(c[1]) && std::isfinite(c[2]))) {
-            out[i].residual_de00 = kInvalidResidual;
-            out[i].in_gamut = false;
-            continue;
-        }
-        const Eigen::Vector3d in(c[0], c[1], c[2]);
-        const Eigen::Vector3d lab_in = xyz_to_lab(linear_srgb_to_xyz(in), f.white_xyz());
-        const Eigen::Vector3d lab_fit = xyz_to_lab(out[i].occlusion * col[i].xyz, f.white_xyz());
-        out[i].residual_de00 = ciede2000(lab_fit, lab_in);
-        out[i].in_gamut = in.minCoeff() > 0 && out[i].residual_de00 < in_gamut_de00;
-    }
-}
-
-void mlp_invert_refined(const SkinMlp& mlp, const InverseMap& inverse, const float* rgb, size_t n, InverseResult* out) {
-    std::vector<float> fit(6 * n);
-    std::vector<char> valid(n);
-    mlp.encode(rgb, n, fit.data(), reinterpret_cast<bool*>(valid.data()));
-    std::vector<InverseResult> start(n);
-    mlp.invert_batch(rgb, n, start.data());  // invalid inputs: the prior centre, o = 1
-#pragma omp parallel for schedule(dynamic, 64)
-    for (long li = 0; li < long(n); ++li) {
-        const size_t i = size_t(li);
-        if (!valid[i]) {
-            out[i] = start[i];
-            out[i].residual_de00 = kInvalidResidual;
-            out[i].in_gamut = false;
-            continue;
-        }
-        FitVector x0;
-        for (int d = 0; d < kFitDims; ++d) x0[d] = double(fit[6 * i + size_t(d)]);
-        out[i] = inverse.invert_from(Eigen::Vector3d(rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2]), x0);
-        out[i].uncertainty = {};
-        out[i].occlusion_uncertainty = 0;
-    }
 }
 
 }  // namespace skinspace

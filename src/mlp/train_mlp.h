@@ -1,9 +1,9 @@
 #pragma once
-// Training of the skin MLP (skin_mlp.h) on a baked table, and the MLP inverse with its
-// residual measured through the table's forward map.
+// Training of the skin MLP (skin_mlp.h) on a baked table. (Its use as an inverse method:
+// inverse/mlp_invert.h.)
 //
 // Data: `samples` tones drawn uniform in the warped coordinates, a share `typical_fraction`
-// inside the typical-skin box of FitPrior (MODEL.md) and the rest over the table's whole box,
+// inside the typical-skin box (physics/skin_params.h, MODEL.md) and the rest over the table's whole box,
 // evaluated through the ForwardMap (interpolated colour and spectrum, so off-grid); the
 // spectrum is projected on the table's PCA basis (least squares) for the decoder's targets.
 // The prior that splits melanin from occlusion is this sampling distribution: the encoder is
@@ -58,18 +58,5 @@ struct MlpTrainReport {
 };
 
 SkinMlp train_skin_mlp(const ForwardMap& forward, const MlpTrainOptions& options, MlpTrainReport* report = nullptr);
-
-// The MLP inverse as InverseResult: encoder parameters and occlusion, residual_de00 =
-// CIEDE2000 between o * colour(params) through the table's forward map and the input,
-// in_gamut = valid input and residual < in_gamut_de00. Uncertainties are 0 (the network gives
-// none). Non-finite input: FitPrior's centre, o = 1, residual kInvalidResidual. OpenMP.
-void mlp_invert(const SkinMlp& mlp, const ForwardMap& forward, const float* rgb, size_t n, InverseResult* out,
-                double in_gamut_de00 = 1.0);
-
-// The encoder's output (u, ln o) as the start of the table inverse's fit (InverseMap::
-// invert_from: the staged Levenberg-Marquardt with the prior, no kNN): the table inverse's
-// closure from a start that varies smoothly with the colour. Uncertainties 0. Non-finite
-// input as above. OpenMP over colours. (`skinspace invert --method mlp --refine always`.)
-void mlp_invert_refined(const SkinMlp& mlp, const InverseMap& inverse, const float* rgb, size_t n, InverseResult* out);
 
 }  // namespace skinspace

@@ -80,7 +80,7 @@ void render_report_html(const std::string& python, const std::string& json_path,
     const std::string script = report_renderer_path();
     if (!std::filesystem::exists(script))
         throw std::runtime_error("report renderer " + script +
-                                 " not found; set SKINSPACE_ROOT to the skinspace source tree");
+                                 " not found; set SKINSPACE_ROOT to the folder holding config/, lut/ and tools/report/ (a source checkout or <prefix>/share/skinspace)");
     write_atomically(html_path, [&](const std::string& tmp) {
         const int rc = run_process({python, script, json_path, tmp}, false);
         if (rc != 0)

@@ -5,9 +5,6 @@
 
 namespace skinspace {
 
-const std::array<const char*, kParamCount> kParamNames = {"melanin", "eumelanin_ratio", "blood",
-                                                          "oxygenation", "thickness_um"};
-
 Warp parse_warp(const std::string& n) {
     if (n == "linear") return Warp::Linear;
     if (n == "sqrt") return Warp::Sqrt;

@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "physics/skin_params.h"  // kParamCount, kParamNames: the axis order
+
 namespace skinspace {
 
 enum class Warp { Linear, Sqrt, Cbrt, QuarticRoot };
@@ -19,6 +21,16 @@ Warp parse_warp(const std::string& name);
 const char* warp_name(Warp w);
 double warp_forward(Warp w, double value);  // value -> u
 double warp_inverse(Warp w, double u);      // u -> value
+// The same in float, inline and branch-light for batch lookups (the RGB cache).
+inline float warp_inverse_f(Warp w, float u) {
+    switch (w) {
+        case Warp::Linear: return u;
+        case Warp::Sqrt: return u * u;
+        case Warp::Cbrt: return u * u * u;
+        case Warp::QuarticRoot: return (u * u) * (u * u);
+    }
+    return u;
+}
 
 struct Axis {
     std::string name;      // parameter name, e.g. "melanin"
@@ -29,9 +41,6 @@ struct Axis {
     double u_min() const { return warp_forward(warp, min); }
     double u_max() const { return warp_forward(warp, max); }
 };
-
-constexpr int kParamCount = 5;
-extern const std::array<const char*, kParamCount> kParamNames;
 
 struct Grid {
     std::array<Axis, kParamCount> axes;

@@ -9,8 +9,8 @@
 
 #include "physics/skin_params.h"
 #include "support/temp_dir.h"
-#include "table/bake.h"
-#include "table/bake_config.h"
+#include "bake/bake.h"
+#include "bake/bake_config.h"
 #include "table/table_io.h"
 
 namespace skinspace::testing {
@@ -57,11 +57,13 @@ inline const std::string& maps_table_path() { return maps_fixture().path; }
 inline SkinParams random_typical(std::mt19937_64& rng) {
     std::uniform_real_distribution<double> U(0, 1);
     SkinParams p;
-    p.melanin = std::pow(std::cbrt(0.005) + U(rng) * (std::cbrt(0.43) - std::cbrt(0.005)), 3);
-    p.eumelanin_ratio = 0.70 + 0.08 * U(rng);
-    p.blood = std::pow(std::pow(0.001, 0.25) + U(rng) * (std::pow(0.2, 0.25) - std::pow(0.001, 0.25)), 4);
-    p.oxygenation = 0.6 + 0.3 * U(rng);
-    p.thickness_um = 50 + 200 * U(rng);
+    const ParamArray& lo = kTypicalSkinMin;
+    const ParamArray& hi = kTypicalSkinMax;
+    p.melanin = std::pow(std::cbrt(lo[0]) + U(rng) * (std::cbrt(hi[0]) - std::cbrt(lo[0])), 3);
+    p.eumelanin_ratio = lo[1] + (hi[1] - lo[1]) * U(rng);
+    p.blood = std::pow(std::pow(lo[2], 0.25) + U(rng) * (std::pow(hi[2], 0.25) - std::pow(lo[2], 0.25)), 4);
+    p.oxygenation = lo[3] + (hi[3] - lo[3]) * U(rng);
+    p.thickness_um = lo[4] + (hi[4] - lo[4]) * U(rng);
     return p;
 }
 

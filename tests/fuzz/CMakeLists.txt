@@ -2,7 +2,7 @@
 # normal build, replays of their seeds and regression inputs as fast CTest tests.
 set(fuzz_targets table_loader config spectra_csv image_input)
 set(fuzz_lib_table_loader skinspace_table)
-set(fuzz_lib_config skinspace_table)
+set(fuzz_lib_config skinspace_bake)
 set(fuzz_lib_spectra_csv skinspace_color)
 set(fuzz_lib_image_input skinspace_image)
 
@@ -20,4 +20,5 @@ foreach(t ${fuzz_targets})
   endif()
   target_link_libraries(${exe} PRIVATE ${fuzz_lib_${t}})
   target_include_directories(${exe} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${exe} PRIVATE SKINSPACE_ROOT_DIR="${SKINSPACE_ROOT_DIR}")
 endforeach()

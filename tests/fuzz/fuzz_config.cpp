@@ -8,7 +8,7 @@
 #include <string>
 
 #include "config/model_config.h"
-#include "table/bake_config.h"
+#include "bake/bake_config.h"
 
 namespace {
 const std::string kConfigDir = std::string(SKINSPACE_ROOT_DIR) + "/config";

@@ -21,16 +21,17 @@ constexpr double kMedianAbsBound[6] = {0.0055, 0.005, 0.0014, 0.013, 15, 0.097};
 
 TEST(Demo, RecoversEveryMapWithinBoundsOnTheDefaultTable) {
     testing::TempDir dir;
-    InverseMap inverse(std::make_shared<const ForwardMap>(load_map_table(default_table_path())));
+    const auto forward = std::make_shared<const ForwardMap>(load_map_table(default_table_path()));
+    const auto inverse = std::make_shared<const InverseMap>(forward);
     RgbCacheOptions co;
     co.resolution = 32;
     co.continuation_passes = 0;
-    const RgbCache cache = RgbCache::build(inverse, co);
+    const auto cache = std::make_shared<const RgbCache>(RgbCache::build(*inverse, co));
     DemoOptions o;
     o.width = o.height = 256;
     o.out_dir = dir.file("demo");
     o.progress = false;
-    const DemoReport r = run_demo(inverse, &cache, o);
+    const DemoReport r = run_demo(*make_inverter(InverterSetup{InverseMethod::cache}, {forward, inverse, cache}), o);
     std::printf("%s", format_demo_report(r).c_str());
     EXPECT_EQ(r.invert.inverted, 256u * 256u);
     EXPECT_LE(r.closure_median_de00, kDemoClosureMedianDe00);

@@ -14,7 +14,7 @@
 #include "color/color_matcher.h"
 #include "color/srgb.h"
 #include "forward/maps_fixture.h"
-#include "image/cache_texture.h"
+#include "inverse/cache_batch.h"
 #include "image/demo.h"
 #include "image/demo_face.h"
 #include "image/edit_maps.h"
@@ -30,13 +30,21 @@ using testing::maps_table;
 
 struct Fixture {
     std::shared_ptr<const ForwardMap> forward = std::make_shared<const ForwardMap>(maps_table());
-    InverseMap inverse{forward};
-    RgbCache cache = [this] {
+    std::shared_ptr<const InverseMap> inverse_ptr = std::make_shared<const InverseMap>(forward);
+    const InverseMap& inverse = *inverse_ptr;
+    std::shared_ptr<const RgbCache> cache_ptr = [this] {
         RgbCacheOptions o;
         o.resolution = 16;
         o.continuation_passes = 0;
-        return RgbCache::build(inverse, o);
+        return std::make_shared<const RgbCache>(RgbCache::build(inverse, o));
     }();
+    const RgbCache& cache = *cache_ptr;
+    // The inverter of a method on the fixture's table, inverse and small cache.
+    std::unique_ptr<Inverter> inverter(const std::string& method = "cache") const {
+        InverterSetup setup;
+        setup.method = parse_inverse_method(method);
+        return make_inverter(setup, InverterTables{forward, inverse_ptr, cache_ptr});
+    }
 };
 const Fixture& fixture() {
     static Fixture f;
@@ -84,11 +92,10 @@ TEST(TexturePipeline, InvertThenReconstructGivesTheInputBackByBothMethods) {
     write_face(in, 48, 40, *f.forward);
     for (const char* method : {"cache", "flann"}) {
         TextureInvertOptions o;
-        o.method = method;
         o.progress = false;
         o.strip_rows = 7;  // several strips, the last one partial
         const std::string maps = dir.file(std::string("maps_") + method + ".exr");
-        const TextureInvertSummary s = invert_texture(f.inverse, &f.cache, in, maps, o);
+        const TextureInvertSummary s = invert_texture(*f.inverter(method), in, maps, o);
         EXPECT_EQ(s.pixels, 48u * 40u);
         EXPECT_EQ(s.inverted, s.pixels);
         ReconstructOptions r;
@@ -123,7 +130,7 @@ TEST(TexturePipeline, IdentityEditsAreBitIdenticalAndRealEditsTouchOnlyTheirMap)
     write_face(in, 24, 20, *f.forward);
     TextureInvertOptions o;
     o.progress = false;
-    invert_texture(f.inverse, &f.cache, in, maps, o);
+    invert_texture(*f.inverter(), in, maps, o);
     EditOptions e;
     e.edits = {parse_param_edit("melanin", "x1"), parse_param_edit("blood", "+0"), parse_param_edit("oxygenation", "-0")};
     const std::string same = dir.file("same.exr");
@@ -175,9 +182,8 @@ TEST(TexturePipeline, BadPixelsAreFlaggedNeverFatal) {
     }
     for (const char* method : {"cache", "flann"}) {
         TextureInvertOptions o;
-        o.method = method;
         o.progress = false;
-        const TextureInvertSummary s = invert_texture(f.inverse, &f.cache, in, maps, o);
+        const TextureInvertSummary s = invert_texture(*f.inverter(method), in, maps, o);
         EXPECT_EQ(s.non_finite, 2u);
         EXPECT_EQ(s.non_positive, 3u);  // (0,0,1), (0,0,0) and the negative one
         const auto gamut = read_channel(maps, kInGamutLayer);
@@ -209,7 +215,7 @@ TEST(TexturePipeline, MaskedOutPixelsPassThroughAndBandsAndLightsMatchTheSpectra
     TextureInvertOptions o;
     o.progress = false;
     o.mask_path = mask;
-    const TextureInvertSummary s = invert_texture(f.inverse, &f.cache, in, maps, o);
+    const TextureInvertSummary s = invert_texture(*f.inverter(), in, maps, o);
     EXPECT_EQ(s.inverted, size_t(w - 4) * h);
     const auto fm = read_channel(maps, kMaskLayer), mel = read_channel(maps, kParamLayers[0]);
     EXPECT_EQ(fm[0], 0.0f);
@@ -268,7 +274,7 @@ TEST(TexturePipeline, CacheTexturePathMatchesThePerColourCachePath) {
         for (int k = 0; k < 3; ++k) rgb[3 * i + k] = float(c[k]);
     }
     std::vector<InverseResult> fast(n);
-    CacheTextureStats stats;
+    InverterStats stats;
     invert_with_cache(f.inverse, f.cache, CacheRefine::never, rgb.data(), n, fast.data(), 0.1, &stats);
     EXPECT_EQ(stats.taken + stats.misses, size_t(n));
     for (int i = 0; i < n; ++i) {

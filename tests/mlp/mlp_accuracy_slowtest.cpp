@@ -16,6 +16,7 @@
 #include "image/demo_face.h"
 #include "inverse/maps_csv.h"
 #include "inverse/typical_tones.h"
+#include "inverse/mlp_invert.h"
 #include "mlp/train_mlp.h"
 
 namespace skinspace {

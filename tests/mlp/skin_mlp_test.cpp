@@ -11,6 +11,7 @@
 
 #include "forward/maps_fixture.h"
 #include "inverse/maps_csv.h"
+#include "inverse/mlp_invert.h"
 #include "mlp/train_mlp.h"
 #include "support/cli.h"
 

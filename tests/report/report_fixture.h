@@ -17,8 +17,8 @@
 #include "core/checksum.h"
 #include "core/paths.h"
 #include "forward/maps_fixture.h"
-#include "table/bake.h"
-#include "table/bake_config.h"
+#include "bake/bake.h"
+#include "bake/bake_config.h"
 #include "table/table_io.h"
 
 namespace skinspace::testing {

@@ -4,8 +4,8 @@
 #include <fstream>
 #include <gtest/gtest.h>
 
-#include "table/bake.h"
-#include "table_fixtures.h"
+#include "bake/bake.h"
+#include "bake/table_fixtures.h"
 
 namespace skinspace {
 namespace {

@@ -13,5 +13,6 @@ foreach(src ${mtools})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE skinspace)
-  target_compile_definitions(${name} PRIVATE SKINSPACE_TOOL_CLI_PATH="$<TARGET_FILE:skinspace_cli>")
+  target_compile_definitions(${name} PRIVATE SKINSPACE_TOOL_CLI_PATH="$<TARGET_FILE:skinspace_cli>"
+                             SKINSPACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()

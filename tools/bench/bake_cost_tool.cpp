@@ -18,8 +18,8 @@
 #include "mc/analog.h"
 #include "mc/white.h"
 #include "physics/skin_optics.h"
-#include "table/bake.h"
-#include "table/path_reweight.h"
+#include "bake/bake.h"
+#include "bake/path_reweight.h"
 
 using namespace skinspace;
 using clk = std::chrono::steady_clock;

@@ -72,7 +72,7 @@ int main(int argc, char** argv) try {
                 cache.solved_points(),
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
 
-    std::array<double, 5> lo = {0.005, 0.70, 0.001, 0.6, 50}, hi = {0.43, 0.78, 0.2, 0.9, 250};
+    const ParamArray lo = kTypicalSkinMin, hi = kTypicalSkinMax;
     std::mt19937_64 rng(7);
     std::uniform_real_distribution<double> U01(0.3, 1.0);
     std::vector<double> de[3], dob[3];

@@ -29,7 +29,7 @@
 #include "forward/forward_map.h"
 #include "mc/white.h"
 #include "physics/skin_optics.h"
-#include "table/path_reweight.h"
+#include "bake/path_reweight.h"
 #include "table/table_io.h"
 
 using namespace skinspace;
@@ -172,7 +172,7 @@ int main(int argc, char** argv) try {
         full_hi[d] = g.axes[d].max;
     }
     // MODEL.md typical healthy skin, clipped to the table's ranges.
-    std::array<double, 5> typ_lo = {0.005, 0.70, 0.001, 0.6, 50}, typ_hi = {0.43, 0.78, 0.2, 0.9, 250};
+    const ParamArray typ_lo = kTypicalSkinMin, typ_hi = kTypicalSkinMax;
     for (int d = 0; d < 5; ++d) {
         typ_lo[d] = std::max(typ_lo[d], full_lo[d]);
         typ_hi[d] = std::min(typ_hi[d], full_hi[d]);

@@ -201,12 +201,11 @@ int main(int argc, char** argv) try {
             std::fclose(fp);
         }
         std::printf("\nramp (1000 steps): max step / median step per parameter (target <= 5):");
-        const char* names[6] = {"melanin", "eumelanin_ratio", "blood", "oxygenation", "thickness_um", "occlusion"};
         for (int d = 0; d < 6; ++d) {
             std::vector<double> st;
             for (int i = 0; i < steps; ++i) st.push_back(std::abs(curve[i + 1][d] - curve[i][d]));
             double med = quantile(st, 0.5), mx = quantile(st, 1);
-            std::printf(" %s %.2f", names[d], med > 0 ? mx / med : (mx == 0 ? 0.0 : INFINITY));
+            std::printf(" %s %.2f", d < kParamCount ? kParamNames[size_t(d)] : kOcclusionName, med > 0 ? mx / med : (mx == 0 ? 0.0 : INFINITY));
         }
         std::printf("\n");
     }

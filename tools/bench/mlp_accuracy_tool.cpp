@@ -33,6 +33,7 @@
 #include "image/demo_face.h"
 #include "inverse/maps_csv.h"
 #include "inverse/typical_tones.h"
+#include "inverse/mlp_invert.h"
 #include "mlp/train_mlp.h"
 
 using namespace skinspace;

@@ -1,6 +1,6 @@
 // mlp_bench: MLP encoder throughput (issue 5: >= 2 M colours/s on 2 cores) on 1 and 2 threads.
 //   BM_MlpEncode   SkinMlp::encode (ln rgb features, batched float products, sigmoid box)
-//   BM_MlpInvert   SkinMlp::invert_batch (encode + warp back to natural units + occlusion)
+//   BM_MlpInvert   SkinMlp::estimate (encode + warp back to natural units + occlusion)
 //   BM_MlpDecode   SkinMlp::decode, colour only and with the 311-wavelength spectrum
 // Weights: $SKINSPACE_BENCH_MLP, else lut/default_mlp.bin (no table is loaded). Colours: a
 // skin-like spread in linear sRGB, fixed seed, 1 M per iteration.
@@ -55,10 +55,11 @@ BENCHMARK(BM_MlpEncode)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealT
 void BM_MlpInvert(benchmark::State& st) {
     omp_set_num_threads(int(st.range(0)));
     const auto rgb = colours(kN);
-    std::vector<InverseResult> out(kN);
+    std::vector<SkinParams> params(kN);
+    std::vector<double> occlusion(kN);
     for (auto _ : st) {
-        mlp().invert_batch(rgb.data(), kN, out.data());
-        benchmark::DoNotOptimize(out.data());
+        mlp().estimate(rgb.data(), kN, params.data(), occlusion.data());
+        benchmark::DoNotOptimize(params.data());
     }
     st.SetItemsProcessed(int64_t(st.iterations()) * int64_t(kN));
 }

@@ -45,9 +45,11 @@ Source simulated(const ReportTable& t, const std::vector<double>& wl, size_t n, 
     const LinearResampler resample(t.table->wavelengths_nm, wl);
     for (size_t i = 0; i < n; ++i) {
         SkinParams p;
-        p.melanin = std::pow(std::cbrt(0.005) + U(rng) * (std::cbrt(0.43) - std::cbrt(0.005)), 3);
-        p.blood = std::pow(std::pow(0.001, 0.25) + U(rng) * (std::pow(0.2, 0.25) - std::pow(0.001, 0.25)), 4);
-        p.thickness_um = 50 + 200 * U(rng);
+        const ParamArray& lo = kTypicalSkinMin;
+    const ParamArray& hi = kTypicalSkinMax;
+    p.melanin = std::pow(std::cbrt(lo[0]) + U(rng) * (std::cbrt(hi[0]) - std::cbrt(lo[0])), 3);
+        p.blood = std::pow(std::pow(lo[2], 0.25) + U(rng) * (std::pow(hi[2], 0.25) - std::pow(lo[2], 0.25)), 4);
+        p.thickness_um = lo[4] + (hi[4] - lo[4]) * U(rng);
         s.spectra.push_back(resample.apply(t.forward->spectrum(p)));
     }
     return s;
@@ -111,7 +113,7 @@ int main(int argc, char** argv) {
                                           : fs::path(keep);
         fs::create_directories(dir);
         std::mt19937_64 rng(1);
-        const std::string shared = root_dir() + "/../shared/data/measured/";
+        const std::string shared = std::string(SKINSPACE_SOURCE_DIR) + "/../shared/data/measured/";
         std::vector<Source> sources;
         std::string origin;
         if (fs::exists(shared + "iset_vrhel_skin.csv") && fs::exists(shared + "iset_hyspex_faces_cheek.csv")) {

@@ -3,8 +3,8 @@
 
 #include "commands.h"
 #include "core/paths.h"
-#include "table/bake.h"
-#include "table/mpi_bake.h"
+#include "bake/bake.h"
+#include "bake/mpi_bake.h"
 
 namespace skinspace::cli {
 

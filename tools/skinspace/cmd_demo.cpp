@@ -19,30 +19,24 @@ void add_demo_command(CLI::App& app) {
         "Build a synthetic face-like albedo from known maps (freckles, a mole, lips, stubble, creases with "
         "occlusion), invert it like a user image and print the recovery error of every map and the closure.");
     auto o = std::make_shared<DemoOptions>();
-    std::string table;
+    auto method = std::make_shared<std::string>("cache");
     cmd->add_option("-o,--output", o->out_dir, "output directory (default ./skinspace_demo)");
     cmd->add_option("--table", o->table_path, "table file (default lut/default.h5)");
     cmd->add_option("--size", o->width, "image width and height in pixels (default 1024)")->check(CLI::Range(8, 16384));
     cmd->add_option("--seed", o->seed, "seed of the synthetic face");
-    cmd->add_option("--method", o->method, "cache (default) | flann | mlp (weights <table stem>_mlp.bin)");
+    cmd->add_option("--method", *method, "inverse method: " + inverse_method_names() + " (default cache; mlp: weights <table stem>_mlp.bin)");
     cmd->add_flag("--previews", o->previews, "also write PNG previews of the recovered maps");
     cmd->add_flag("-q,--quiet", [o](int64_t) { o->progress = false; }, "no progress on stderr");
-    cmd->callback([o]() {
+    cmd->callback([o, method]() {
         o->height = o->width;
-        if (o->method != "cache" && o->method != "flann" && o->method != "mlp")
-            throw std::invalid_argument("--method '" + o->method + "' is not one of: cache, flann, mlp");
+        InverterSetup setup;
+        setup.method = parse_inverse_method(*method);
+        setup.table_path = o->table_path;
+        setup.progress = o->progress;
         set_exr_threads(omp_get_max_threads());
-        InverseMap inverse(std::make_shared<const ForwardMap>(load_map_table(o->table_path)));
-        std::unique_ptr<RgbCache> cache;
-        if (o->method == "cache")
-            cache = std::make_unique<RgbCache>(load_or_build_full_cache(inverse, o->table_path, o->progress));
+        const auto inverter = make_inverter(setup);
         if (o->table_path.empty()) o->table_path = default_table_path();
-        std::unique_ptr<SkinMlp> mlp;
-        if (o->method == "mlp") {
-            mlp = std::make_unique<SkinMlp>(SkinMlp::load(mlp_path_for(o->table_path), &inverse.forward().table()));
-            o->mlp = mlp.get();
-        }
-        const DemoReport r = run_demo(inverse, cache.get(), *o);
+        const DemoReport r = run_demo(*inverter, *o);
         std::fputs(format_demo_report(r).c_str(), stdout);
     });
 }

@@ -13,7 +13,6 @@
 #include "core/paths.h"
 #include "image/texture_invert.h"
 #include "inverse/maps_csv.h"
-#include "mlp/train_mlp.h"
 
 namespace skinspace::cli {
 
@@ -88,19 +87,21 @@ void add_invert_command(CLI::App& app) {
             throw std::invalid_argument(o->image.empty() ? "give an input image or --rgb-csv C.csv"
                                                          : "give either an input image or --rgb-csv, not both");
         const bool image = !o->image.empty();
-        std::string method = o->method.empty() ? (image ? "cache" : "flann") : o->method;
-        if (method != "flann" && method != "cache" && method != "mlp")
-            throw std::invalid_argument("--method '" + method + "' is not one of: cache, flann, mlp");
-        if (!o->mlp.empty() && method != "mlp") throw std::invalid_argument("--mlp applies to --method mlp only");
-        const std::string table_path = o->table.empty() ? default_table_path() : o->table;
-        const std::string mlp_path = o->mlp.empty() ? mlp_path_for(table_path) : o->mlp;
-        const CacheRefine refine = parse_refine(o->refine);
-        if (o->refine != "untrusted" && method != "cache" && method != "mlp")
+        InverterSetup setup;
+        setup.method = o->method.empty() ? (image ? InverseMethod::cache : InverseMethod::flann)
+                                         : parse_inverse_method(o->method);  // throws listing the names
+        const InverseMethod method = setup.method;
+        if (!o->mlp.empty() && method != InverseMethod::mlp)
+            throw std::invalid_argument("--mlp applies to --method mlp only");
+        setup.table_path = o->table;
+        setup.mlp_path = o->mlp;
+        setup.refine = parse_refine(o->refine);
+        if (o->refine != "untrusted" && method != InverseMethod::cache && method != InverseMethod::mlp)
             throw std::invalid_argument("--refine applies to --method cache and mlp only");
-        InverseOptions inverse_options;
-        inverse_options.posterior.unoccluded_fraction = o->unoccluded;
-        if (o->unoccluded != PosteriorOptions{}.unoccluded_fraction && method == "mlp")
+        setup.inverse.posterior.unoccluded_fraction = o->unoccluded;
+        if (o->unoccluded != PosteriorOptions{}.unoccluded_fraction && method == InverseMethod::mlp)
             throw std::invalid_argument("--unoccluded-prior applies to --method flann and cache (the MLP learnt its own)");
+        setup.progress = !o->quiet;
         if (!image && (!o->mask.empty() || !o->layer.empty() || !o->previews.empty() || !o->ocio_config.empty()))
             throw std::invalid_argument("--mask, --layer, --previews and --ocio-config apply to an input image only");
 
@@ -112,31 +113,13 @@ void add_invert_command(CLI::App& app) {
             std::vector<float> working = in.rgb;
             if (src != converter.canonical_name(kWorkingColorSpace))
                 converter.convert_rgb(working.data(), working.size() / 3, src, kWorkingColorSpace);
-            if (method == "mlp") {
-                const auto forward = std::make_shared<const ForwardMap>(load_map_table(o->table));
-                const SkinMlp mlp = SkinMlp::load(mlp_path, &forward->table());
-                std::vector<InverseResult> res(working.size() / 3);
-                if (refine == CacheRefine::always)
-                    mlp_invert_refined(mlp, InverseMap(forward, inverse_options), working.data(), res.size(), res.data());
-                else
-                    mlp_invert(mlp, *forward, working.data(), res.size(), res.data());
-                write_file_atomically(o->output, results_csv(in, res));
-                return;
-            }
-            InverseMap inverse(std::make_shared<const ForwardMap>(load_map_table(o->table)), inverse_options);
-            if (method == "cache") {
-                RgbCache cache = load_or_build_cache(inverse, o->table);
-                write_file_atomically(o->output, invert_csv(inverse, cache, refine, in, working));
-            } else {
-                write_file_atomically(o->output, invert_csv(inverse, in, working));
-            }
+            const auto inverter = make_inverter(setup);
+            write_file_atomically(o->output, invert_csv(*inverter, in, working));
             return;
         }
 
         set_exr_threads(omp_get_max_threads());
         TextureInvertOptions opt;
-        opt.method = method;
-        opt.refine = refine;
         opt.color_space = o->colorspace;
         opt.ocio_config = o->ocio_config;
         opt.layer = o->layer;
@@ -149,23 +132,15 @@ void add_invert_command(CLI::App& app) {
         opt.half_params = !o->full_float;
         // Open the input first: a bad image fails before the table and cache are loaded.
         check_rgb_image(o->image, o->layer);
-        InverseMap inverse(std::make_shared<const ForwardMap>(load_map_table(o->table)), inverse_options);
-        std::unique_ptr<SkinMlp> mlp;
-        if (method == "mlp") {
-            mlp = std::make_unique<SkinMlp>(SkinMlp::load(mlp_path, &inverse.forward().table()));
-            opt.mlp = mlp.get();
-        }
-        std::unique_ptr<RgbCache> cache;
-        if (method == "cache")
-            cache = std::make_unique<RgbCache>(load_or_build_full_cache(inverse, o->table, !o->quiet));
-        const TextureInvertSummary s = invert_texture(inverse, cache.get(), o->image, o->output, opt);
+        const auto inverter = make_inverter(setup);
+        const TextureInvertSummary s = invert_texture(*inverter, o->image, o->output, opt);
         if (!o->quiet)
             std::fprintf(stderr,
                          "skinspace: inverted %llu of %llu pixels (%d x %d, %s -> working linear Rec.709, method %s): "
                          "%llu in gamut (cache: %llu taken, %llu distinct colours refined, %llu missed), residual dE00 median %.3f p99 %.3f; bad input pixels: %llu non-finite, %llu "
                          "zero or negative (flagged in_gamut 0); seconds: read %.2f convert %.2f invert %.2f write %.2f\n",
                          (unsigned long long)s.inverted, (unsigned long long)s.pixels, s.width, s.height,
-                         s.source_color_space.c_str(), method.c_str(), (unsigned long long)s.in_gamut,
+                         s.source_color_space.c_str(), inverse_method_name(method), (unsigned long long)s.in_gamut,
                          (unsigned long long)s.cache.taken, (unsigned long long)s.cache.refined_distinct,
                          (unsigned long long)s.cache.misses,
                          s.residual_median_de00, s.residual_p99_de00, (unsigned long long)s.non_finite,

@@ -3,7 +3,7 @@
 
 #include "commands.h"
 #include "core/wavelength_grid.h"
-#include "table/simulate_tone.h"
+#include "bake/simulate_tone.h"
 
 namespace skinspace::cli {
 

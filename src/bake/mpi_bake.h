@@ -14,7 +14,7 @@
 // Errors: a rank that fails (bad config, unwritable output, full disk) reports its message to
 // rank 0, which throws std::runtime_error "MPI rank r of R: ..." after every rank has finished;
 // no table is written then. Only rank 0 throws for another rank's failure.
-#include "table/bake.h"
+#include "bake/bake.h"
 
 namespace skinspace {
 

@@ -1,4 +1,4 @@
-#include "table/path_reweight.h"
+#include "bake/path_reweight.h"
 
 #include <cmath>
 

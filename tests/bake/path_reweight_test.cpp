@@ -1,5 +1,5 @@
 // The binned second-order reweighting against its oracle, the exact per-walk sum.
-#include "table/path_reweight.h"
+#include "bake/path_reweight.h"
 
 #include <cmath>
 #include <gtest/gtest.h>

@@ -3,7 +3,7 @@
 #include <string>
 
 #include "support/temp_dir.h"
-#include "table/bake_config.h"
+#include "bake/bake_config.h"
 
 namespace skinspace::testing {
 

@@ -1,4 +1,4 @@
-#include "table/bake_config.h"
+#include "bake/bake_config.h"
 
 #include <filesystem>
 #include <fstream>

@@ -1,6 +1,6 @@
 #pragma once
-// The texture fast path of the RGB-cube cache: many colours at once, with the same outputs as
-// RgbCache::invert (parameters, occlusion, true residual, in-gamut flag, uncertainties).
+// The batch path of the RGB-cube cache (method cache, inverter.h): many colours at once, with
+// the same outputs as RgbCache::invert (parameters, occlusion, true residual, in-gamut flag, uncertainties).
 //
 // Every hit's interpolated solution gets its true residual first, in one float batch through
 // the forward map (ForwardMap::colors) and CIEDE2000. With refine = untrusted, a hit is taken
@@ -10,19 +10,14 @@
 // through RgbCache::invert with FLANN fallback, each distinct colour (exact float bits) once.
 // refine = never takes every hit as is. So the residual of a taken colour is bounded by
 // refine_above_de00 or by the cell check, and the rest is the per-colour path's result
-// (tests/image/cache_texture_test.cpp compares both).
+// (tests/image/texture_pipeline_test.cpp compares both).
 // Thread-safety: const inputs; OpenMP inside.
-#include "inverse/inverse_map.h"
-#include "inverse/rgb_cache.h"
+#include "inverse/inverter.h"
 
 namespace skinspace {
 
-struct CacheTextureStats {
-    size_t colors = 0, taken = 0, refined_distinct = 0, misses = 0;
-};
-
 void invert_with_cache(const InverseMap& inverse, const RgbCache& cache, CacheRefine refine, const float* rgb,
-                       size_t n, InverseResult* out, double refine_above_de00 = 0.1,
-                       CacheTextureStats* stats = nullptr);
+                       size_t n, InverseResult* out, double refine_above_de00 = kRefineAboveDe00,
+                       InverterStats* stats = nullptr);
 
 }  // namespace skinspace

@@ -20,8 +20,8 @@
 #include <string>
 #include <vector>
 
-#include "table/bake_config.h"
-#include "table/checkpoint.h"
+#include "bake/bake_config.h"
+#include "bake/checkpoint.h"
 #include "table/skin_table.h"
 
 namespace skinspace {

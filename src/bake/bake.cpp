@@ -1,4 +1,4 @@
-#include "table/bake.h"
+#include "bake/bake.h"
 
 #include "core/clock.h"
 
@@ -22,7 +22,7 @@
 #include "core/progress.h"
 #include "mc/white.h"
 #include "physics/skin_optics.h"
-#include "table/path_reweight.h"
+#include "bake/path_reweight.h"
 #include "table/table_io.h"
 
 namespace skinspace {

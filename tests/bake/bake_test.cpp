@@ -1,4 +1,4 @@
-#include "table/bake.h"
+#include "bake/bake.h"
 
 #include <filesystem>
 #include <fstream>

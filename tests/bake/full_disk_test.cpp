@@ -4,7 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "support/full_disk.h"
-#include "table/bake.h"
+#include "bake/bake.h"
 #include "table/table_io.h"
 #include "table_fixtures.h"
 

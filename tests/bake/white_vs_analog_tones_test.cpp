@@ -10,7 +10,7 @@
 
 #include "physics/skin_optics.h"
 #include "support/temp_dir.h"
-#include "table/simulate_tone.h"
+#include "bake/simulate_tone.h"
 
 namespace skinspace {
 namespace {

@@ -1,4 +1,4 @@
-#include "table/mpi_bake.h"
+#include "bake/mpi_bake.h"
 
 #include <chrono>
 #include <cstdint>

@@ -1,4 +1,4 @@
-#include "table/simulate_tone.h"
+#include "bake/simulate_tone.h"
 
 #include <cmath>
 #include <stdexcept>

@@ -1,4 +1,4 @@
-#include "image/cache_texture.h"
+#include "inverse/cache_batch.h"
 
 #include <algorithm>
 #include <cmath>
@@ -10,28 +10,12 @@
 #include "color/ciede2000_batch.h"
 #include "color/cielab.h"
 #include "color/srgb.h"
+#include "core/color_key.h"
 
 namespace skinspace {
 
-namespace {
-
-struct ColorKey {
-    uint32_t c[3];
-    bool operator==(const ColorKey& o) const { return c[0] == o.c[0] && c[1] == o.c[1] && c[2] == o.c[2]; }
-};
-struct ColorKeyHash {
-    size_t operator()(const ColorKey& k) const {
-        uint64_t h = k.c[0] * 0x9E3779B97F4A7C15ull;
-        h ^= (h >> 29) + k.c[1] * 0xBF58476D1CE4E5B9ull;
-        h ^= (h >> 31) + k.c[2] * 0x94D049BB133111EBull;
-        return size_t(h ^ (h >> 32));
-    }
-};
-
-}  // namespace
-
 void invert_with_cache(const InverseMap& inverse, const RgbCache& cache, CacheRefine refine, const float* rgb,
-                       size_t n, InverseResult* out, double refine_above_de00, CacheTextureStats* stats) {
+                       size_t n, InverseResult* out, double refine_above_de00, InverterStats* stats) {
     if (n == 0) return;
     // Scratch reused across calls (a texture calls once a strip): fresh vectors every strip
     // cost more in page faults than the lookups themselves.
@@ -115,9 +99,8 @@ void invert_with_cache(const InverseMap& inverse, const RgbCache& cache, CacheRe
             InverseResult& r = out[i];
             r.params = params[j];
             r.occlusion = s.occlusion;
-            r.residual_de00 = std::isfinite(residual[j]) ? double(residual[j]) : kInvalidResidual;
             const bool positive = rgb[3 * i] > 0 && rgb[3 * i + 1] > 0 && rgb[3 * i + 2] > 0;
-            r.in_gamut = positive && r.residual_de00 < in_gamut_de00;
+            set_residual(r, double(residual[j]), positive, in_gamut_de00);
             const float* u = &unc[i * size_t(kFitDims)];
             for (int d = 0; d < kParamCount; ++d) r.uncertainty[size_t(d)] = u[d];
             r.occlusion_uncertainty = u[kParamCount];
@@ -142,9 +125,7 @@ void invert_with_cache(const InverseMap& inverse, const RgbCache& cache, CacheRe
         std::unordered_map<ColorKey, size_t, ColorKeyHash> seen;
         seen.reserve(slow.size());
         for (size_t j = 0; j < slow.size(); ++j) {
-            ColorKey key;
-            std::memcpy(key.c, rgb + 3 * slow[j], sizeof key.c);
-            auto [it, inserted] = seen.emplace(key, slow[j]);
+            auto [it, inserted] = seen.emplace(ColorKey::of(rgb + 3 * slow[j]), slow[j]);
             if (inserted) unique.push_back(slow[j]);
             first[j] = it->second;
         }

@@ -1,4 +1,4 @@
-#include "table/checkpoint.h"
+#include "bake/checkpoint.h"
 
 #include <cstring>
 #include <fstream>

@@ -1,0 +1,107 @@
+// RgbCache::save / load: the cache file (format in rgb_cache.h).
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include "core/atomic_file.h"
+#include "core/binary_io.h"
+#include "inverse/rgb_cache.h"
+
+namespace skinspace {
+
+namespace {
+
+constexpr char kMagic[8] = {'S', 'K', 'R', 'G', 'B', 'C', 'C', 'H'};
+
+}  // namespace
+
+void RgbCache::save(const std::string& path) const {
+    BinaryWriter w;
+    w.put_bytes(kMagic, sizeof kMagic);
+    w.put(uint32_t(kRgbCacheFormatVersion));
+    w.put(uint32_t(sizeof(float)));
+    w.put(uint32_t(sizeof(double)));
+    w.put(uint32_t(Slot::stride));
+    w.put(uint32_t(AuxSlot::stride));
+    w.put(int32_t(m_n));
+    for (int k = 0; k < 3; ++k) w.put(m_min[k]);
+    for (int k = 0; k < 3; ++k) w.put(m_step[k]);
+    w.put(m_min_occlusion);
+    w.put(m_in_gamut_de00);
+    for (Warp x : m_warp) w.put(uint8_t(x));
+    w.put(m_table_id);
+    w.put(m_inverse_id);
+    w.put(uint32_t(m_table_created.size()));
+    w.put_bytes(m_table_created.data(), m_table_created.size());
+    w.put(uint64_t(m_x.size()));
+    w.put(uint64_t(m_aux.size()));
+    w.put_bytes(m_x.data(), m_x.size() * sizeof(float));
+    w.put_bytes(m_aux.data(), m_aux.size() * sizeof(float));
+    w.put_checksum();
+    write_file_atomically(path, w.bytes());
+}
+
+RgbCache RgbCache::load(const std::string& path, const SkinTable& table, const InverseMap* inverse) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw std::runtime_error(path + ": cannot open the RGB cache; build it with `skinspace build-cache`");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    const std::string s = ss.str();
+    const std::string rebuild = "; rebuild it with `skinspace build-cache`";
+    if (s.size() < sizeof kMagic || std::memcmp(s.data(), kMagic, sizeof kMagic) != 0)
+        throw std::runtime_error(path + ": not a skinspace RGB cache (bad magic)" + rebuild);
+    BinaryReader r(s, s.size(), path, "skinspace RGB cache", rebuild);
+    char magic[8];
+    r.get_bytes(magic, 8);
+    uint32_t version = r.get<uint32_t>();
+    if (version != uint32_t(kRgbCacheFormatVersion))
+        throw std::runtime_error(path + ": RGB cache format version " + std::to_string(version) +
+                                 ", this library reads version " + std::to_string(kRgbCacheFormatVersion) + rebuild);
+    if (s.size() < r.pos() + sizeof(uint64_t))
+        throw std::runtime_error(path + ": truncated RGB cache" + rebuild);
+    if (!binary_checksum_ok(s))
+        throw std::runtime_error(path + ": RGB cache checksum mismatch (file corrupt or truncated)" + rebuild);
+    uint32_t fs = r.get<uint32_t>(), ds = r.get<uint32_t>(), stride = r.get<uint32_t>(), aux = r.get<uint32_t>();
+    if (fs != sizeof(float) || ds != sizeof(double) || stride != uint32_t(Slot::stride) || aux != uint32_t(AuxSlot::stride))
+        throw std::runtime_error(path + ": RGB cache type sizes (float " + std::to_string(fs) + ", double " +
+                                 std::to_string(ds) + ", stride " + std::to_string(stride) + ", aux " +
+                                 std::to_string(aux) + ") do not match this build" + rebuild);
+    RgbCache c;
+    c.m_n = r.get<int32_t>();
+    for (int k = 0; k < 3; ++k) c.m_min[k] = r.get<double>();
+    for (int k = 0; k < 3; ++k) c.m_step[k] = r.get<double>();
+    c.m_min_occlusion = r.get<double>();
+    c.m_in_gamut_de00 = r.get<double>();
+    for (Warp& x : c.m_warp) x = Warp(r.get<uint8_t>());
+    c.m_table_id = r.get<uint64_t>();
+    c.m_inverse_id = r.get<uint64_t>();
+    c.m_table_created.resize(r.get<uint32_t>());
+    r.get_bytes(c.m_table_created.data(), c.m_table_created.size());
+    const uint64_t nx = r.get<uint64_t>(), na = r.get<uint64_t>();
+    const uint64_t pts = uint64_t(c.m_n) * uint64_t(c.m_n) * uint64_t(c.m_n);
+    if (c.m_n < 4 || c.m_n > 512 || nx != pts * Slot::stride || na != pts * AuxSlot::stride)
+        throw std::runtime_error(path + ": inconsistent RGB cache lattice (resolution " + std::to_string(c.m_n) + ")" +
+                                 rebuild);
+    c.m_x.resize(nx);
+    c.m_aux.resize(na);
+    r.get_bytes(c.m_x.data(), nx * sizeof(float));
+    r.get_bytes(c.m_aux.data(), na * sizeof(float));
+    const uint64_t id = table_identity(table);
+    if (id != c.m_table_id)
+        throw std::runtime_error(path + ": this RGB cache was built from another table (cache: table id " +
+                                 hex64(c.m_table_id) + ", created " + c.m_table_created + "; given table: id " +
+                                 hex64(id) + ", created " + table.provenance.created_utc +
+                                 "); rebuild it with `skinspace build-cache --table TABLE`");
+    for (int d = 0; d < kParamCount; ++d)
+        if (c.m_warp[d] != table.grid.axes[d].warp)
+            throw std::runtime_error(path + ": RGB cache warps differ from the table's" + rebuild);
+    if (inverse && inverse->identity() != c.m_inverse_id)
+        throw std::runtime_error(path + ": this RGB cache was solved by another inverse (cache: inverse id " +
+                                 hex64(c.m_inverse_id) + ", this one: " + hex64(inverse->identity()) +
+                                 ", e.g. an older skinspace or other fit options)" + rebuild);
+    c.init_derived();
+    return c;
+}
+
+}  // namespace skinspace
