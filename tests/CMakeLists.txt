@@ -34,7 +34,7 @@ skinspace_tests(color skinspace_color)
 skinspace_tests(mc skinspace_mc)
 skinspace_tests(table skinspace_bake)  # table_io_test bakes its tiny tables
 skinspace_tests(bake skinspace_bake)
-skinspace_tests(forward skinspace_bake)
+skinspace_tests(forward skinspace_forward skinspace_bake)
 skinspace_tests(inverse skinspace_inverse skinspace_bake)  # fixtures bake tiny tables
 skinspace_tests(mlp skinspace_image skinspace_bake)  # the slow test renders the demo face
 skinspace_tests(image skinspace_image skinspace_bake)
@@ -47,4 +47,12 @@ foreach(t test_cli test_mlp test_report slowtest_report)
 endforeach()
 if(TARGET test_cli AND SKINSPACE_MPI AND MPIEXEC_EXECUTABLE)
   target_compile_definitions(test_cli PRIVATE SKINSPACE_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+endif()
+
+# The Python package (src/python) with pytest, from the build tree.
+if(TARGET skinspace_python)
+  add_test(NAME PythonPackage
+           COMMAND ${SKINSPACE_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(PythonPackage PROPERTIES TIMEOUT 900
+    ENVIRONMENT "PYTHONPATH=${SKINSPACE_PYTHON_DIR};SKINSPACE_CLI=$<TARGET_FILE:skinspace_cli>;PYTHONDONTWRITEBYTECODE=1")
 endif()

@@ -4,7 +4,10 @@
 # MPI: SKINSPACE_MPI=ON).
 #
 #   bash tools/setup.sh            install + build into ./build
-#   bash tools/setup.sh --test     ... then run the fast test suite (ctest -LE slow)
+#   bash tools/setup.sh --test     ... then run the fast test suite (ctest -LE slow, the Python
+#                                  package's pytest suite included) and the install check
+#                                  (tools/check_install.sh: install to a temporary prefix, build
+#                                  and run the CMake / pkg-config consumer and the Python import)
 #   bash tools/setup.sh --slow     ... then run the slow accuracy suite (ctest -L slow)
 #
 # BUILD_DIR overrides ./build; JOBS the parallel build jobs (default: nproc).
@@ -18,6 +21,7 @@ packages=(
   liblz4-dev libflann-dev libopenexr-dev libopenimageio-dev openexr
   nlohmann-json3-dev python3-matplotlib python3-numpy chromium
   libopenmpi-dev openmpi-bin
+  pybind11-dev python3-dev python3-pytest
 )
 missing=()
 for p in "${packages[@]}"; do
@@ -38,7 +42,9 @@ cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=Release -DSKINSPACE_MPI=O
 cmake --build "$build_dir" -j "$jobs" >&2
 
 case "${1:-}" in
-  --test) ctest --test-dir "$build_dir" -LE slow --output-on-failure -j "$jobs" --timeout 600 ;;
+  --test)
+    ctest --test-dir "$build_dir" -LE slow --output-on-failure -j "$jobs" --timeout 600
+    BUILD_DIR="$build_dir" bash tools/check_install.sh ;;
   --slow) ctest --test-dir "$build_dir" -L slow --output-on-failure --timeout 3600 ;;
   "") ;;
   *) echo "setup: unknown option '$1' (use --test or --slow)" >&2; exit 2 ;;

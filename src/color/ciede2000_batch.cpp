@@ -4,7 +4,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "color/fast_math_f.h"
+#include "core/fast_math.h"
 
 // This file is compiled with -fno-math-errno (CMakeLists.txt): std::sqrt keeps an errno branch
 // otherwise, which keeps the loops scalar. Nothing here reads errno.
@@ -18,43 +18,43 @@ using fast::select_f;
 // heuristics refuse for ciede2000_f (too large) without being told.
 #define SKINSPACE_INLINE inline __attribute__((always_inline))
 
-constexpr float k_pi = 3.14159265358979f;
-constexpr float k_flt_max = 3.40282347e38f;
+constexpr float kPi = 3.14159265358979f;
+constexpr float kFltMax = 3.40282347e38f;
 
 // CIELAB f(t), as cielab.cpp: the exact CIE fractions.
-constexpr double k_delta = 6.0 / 29.0;
-constexpr float k_eps = float(k_delta * k_delta * k_delta);      // (6/29)^3, the break
-constexpr float k_lin_slope = float(1.0 / (3.0 * k_delta * k_delta));
-constexpr float k_lin_offset = float(4.0 / 29.0);
+constexpr double kDelta = 6.0 / 29.0;
+constexpr float kEps = float(kDelta * kDelta * kDelta);      // (6/29)^3, the break
+constexpr float kLinSlope = float(1.0 / (3.0 * kDelta * kDelta));
+constexpr float kLinOffset = float(4.0 / 29.0);
 
-constexpr float k_pow25_7 = 6103515625.0f;  // 25^7, the chroma constant of the G and R_C terms
+constexpr float kPow257 = 6103515625.0f;  // 25^7, the chroma constant of the G and R_C terms
 // Pairs with |h2' - h1'| <= 180 + this (degrees) take the no-wrap branch. Above the float
 // rounding of h1' - h2' (atan2_f error 1.5e-7 rad ~ 1e-5 degrees plus half an ulp of 360,
 // 1.5e-5 degrees, for each hue: < 1e-4 degrees), so exact antipodes stay on the no-wrap side
 // as in the double code (whose margin is 1e-9 degrees).
-constexpr float k_hue_tie_deg = 5e-4f;
+constexpr float kHueTieDeg = 5e-4f;
 // C^7 / (C^7 + 25^7) is 1 to float precision from C = 1e4 on ((25 / 1e4)^7 = 6e-19); clamping
 // there keeps C^7 finite for any finite C.
-constexpr float k_chroma_clamp = 1e4f;
+constexpr float kChromaClamp = 1e4f;
 
 SKINSPACE_INLINE float lab_f(float t) {
-    const bool cube = t > k_eps;
+    const bool cube = t > kEps;
     // The cube root sees only t > (6/29)^3, where cbrt_f is valid; the linear lanes discard it.
-    const float cube_root = fast::cbrt_f(select_f(cube, t, k_eps));
-    return select_f(cube, cube_root, t * k_lin_slope + k_lin_offset);
+    const float cube_root = fast::cbrt_f(select_f(cube, t, kEps));
+    return select_f(cube, cube_root, t * kLinSlope + kLinOffset);
 }
 
 // sqrt(C^7 / (C^7 + 25^7)), the chroma weight of G and R_C.
 SKINSPACE_INLINE float chroma_weight(float c) {
-    const float cc = select_f(c > k_chroma_clamp, k_chroma_clamp, c);
+    const float cc = select_f(c > kChromaClamp, kChromaClamp, c);
     const float c2 = cc * cc;
     const float c7 = c2 * c2 * c2 * cc;
-    return std::sqrt(c7 / (c7 + k_pow25_7));
+    return std::sqrt(c7 / (c7 + kPow257));
 }
 
 // Hue angle in degrees, [0, 360]; 0 for a' = b = 0 (atan2_f(0, 0) = 0).
 SKINSPACE_INLINE float hue_deg(float b, float a_prime) {
-    const float h = fast::atan2_f(b, a_prime) * (180.0f / k_pi);
+    const float h = fast::atan2_f(b, a_prime) * (180.0f / kPi);
     return h + select_f(h < 0.0f, 360.0f, 0.0f);
 }
 
@@ -71,10 +71,10 @@ SKINSPACE_INLINE float ciede2000_f(float l1, float a1, float b1, float l2, float
     const float c12 = c1p * c2p;
     const bool chromatic = c12 > 0.0f;
     const float dh_raw = h2p - h1p;
-    const bool wrap = std::abs(dh_raw) > 180.0f + k_hue_tie_deg;
+    const bool wrap = std::abs(dh_raw) > 180.0f + kHueTieDeg;
     // wrap: dh_raw > 180 -> dh_raw - 360, dh_raw < -180 -> dh_raw + 360.
     const float dh = select_f(chromatic, dh_raw - select_f(wrap, std::copysign(360.0f, dh_raw), 0.0f), 0.0f);
-    const float d_big_h = 2.0f * std::sqrt(c12) * fast::sin_f(dh * (k_pi / 360.0f));
+    const float d_big_h = 2.0f * std::sqrt(c12) * fast::sin_f(dh * (kPi / 360.0f));
 
     const float l_bar = 0.5f * (l1 + l2);
     const float cp_bar = 0.5f * (c1p + c2p);
@@ -86,7 +86,7 @@ SKINSPACE_INLINE float ciede2000_f(float l1, float a1, float b1, float l2, float
     // (h_bar - 180) / 2 in [-pi/2, pi/2] instead of four cosines. h_bar may reach 720 only on the
     // achromatic side (h_sum there), where T is periodic and 0.015 C' T negligible; fold it.
     const float h_t = h_bar - select_f(h_bar > 360.0f, 360.0f, 0.0f);
-    const float half = (h_t - 180.0f) * (k_pi / 360.0f);
+    const float half = (h_t - 180.0f) * (kPi / 360.0f);
     const float s_half = fast::sin_f(half), c_half = fast::cos_f(half);
     const float s1 = -2.0f * s_half * c_half;            // sin h_bar
     const float c1 = 2.0f * s_half * s_half - 1.0f;      // cos h_bar
@@ -94,11 +94,11 @@ SKINSPACE_INLINE float ciede2000_f(float l1, float a1, float b1, float l2, float
     const float c3 = c1 * c2 - s1 * s2, s3 = s1 * c2 + c1 * s2;
     const float c4 = 2.0f * c2 * c2 - 1.0f, s4 = 2.0f * s2 * c2;
     // cos(h - 30), cos(3h + 6), cos(4h - 63) by the angle-sum formula.
-    constexpr float k_cos30 = 0.866025404f, k_sin30 = 0.5f;
-    constexpr float k_cos6 = 0.994521895f, k_sin6 = 0.104528463f;
-    constexpr float k_cos63 = 0.453990500f, k_sin63 = 0.891006524f;
-    const float t = 1.0f - 0.17f * (c1 * k_cos30 + s1 * k_sin30) + 0.24f * c2 +
-                    0.32f * (c3 * k_cos6 - s3 * k_sin6) - 0.20f * (c4 * k_cos63 + s4 * k_sin63);
+    constexpr float kCos30 = 0.866025404f, kSin30 = 0.5f;
+    constexpr float kCos6 = 0.994521895f, kSin6 = 0.104528463f;
+    constexpr float kCos63 = 0.453990500f, kSin63 = 0.891006524f;
+    const float t = 1.0f - 0.17f * (c1 * kCos30 + s1 * kSin30) + 0.24f * c2 +
+                    0.32f * (c3 * kCos6 - s3 * kSin6) - 0.20f * (c4 * kCos63 + s4 * kSin63);
 
     const float q = (h_bar - 275.0f) * (1.0f / 25.0f);
     const float d_theta_deg = 30.0f * fast::exp_f(-q * q);
@@ -107,7 +107,7 @@ SKINSPACE_INLINE float ciede2000_f(float l1, float a1, float b1, float l2, float
     const float s_l = 1.0f + 0.015f * l50 / std::sqrt(20.0f + l50);
     const float s_c = 1.0f + 0.045f * cp_bar;
     const float s_h = 1.0f + 0.015f * cp_bar * t;
-    const float r_t = -fast::sin_f(d_theta_deg * (k_pi / 90.0f)) * r_c;  // sin(2 d_theta)
+    const float r_t = -fast::sin_f(d_theta_deg * (kPi / 90.0f)) * r_c;  // sin(2 d_theta)
 
     const float tl = dl / s_l;
     const float tc = dc / s_c;
@@ -118,9 +118,9 @@ SKINSPACE_INLINE float ciede2000_f(float l1, float a1, float b1, float l2, float
     return std::sqrt(select_f(sum > 0.0f, sum, 0.0f));
 }
 
-SKINSPACE_INLINE bool finite(float v) { return std::abs(v) <= k_flt_max; }  // false for NaN and +-Inf
+SKINSPACE_INLINE bool finite(float v) { return std::abs(v) <= kFltMax; }  // false for NaN and +-Inf
 
-constexpr float k_nan = __builtin_nanf("");
+constexpr float kNan = __builtin_nanf("");
 
 void check_white(const float w[3]) {
     for (int i = 0; i < 3; ++i)
@@ -149,7 +149,7 @@ void xyz_loop(const float* x1, const float* y1, const float* z1, const float* x2
         const float fx2 = lab_f(tx2), fy2 = lab_f(ty2), fz2 = lab_f(tz2);
         const float de = ciede2000_f(116.0f * fy1 - 16.0f, 500.0f * (fx1 - fy1), 200.0f * (fy1 - fz1),
                                      116.0f * fy2 - 16.0f, 500.0f * (fx2 - fy2), 200.0f * (fy2 - fz2));
-        out[i] = select_f(ok, de, k_nan);
+        out[i] = select_f(ok, de, kNan);
     }
 }
 
@@ -163,7 +163,7 @@ void lab_loop(const float* l1, const float* a1, const float* b1, const float* l2
         const float de = ciede2000_f(select_f(ok, l1[i], 0.0f), select_f(ok, a1[i], 0.0f),
                                      select_f(ok, b1[i], 0.0f), select_f(ok, l2[i], 0.0f),
                                      select_f(ok, a2[i], 0.0f), select_f(ok, b2[i], 0.0f));
-        out[i] = select_f(ok, de, k_nan);
+        out[i] = select_f(ok, de, kNan);
     }
 }
 

@@ -7,17 +7,17 @@
 namespace skinspace {
 namespace {
 
-constexpr double k_delta = 6.0 / 29.0;
-constexpr double k_eps = k_delta * k_delta * k_delta;  // (6/29)^3 = 216/24389
+constexpr double kDelta = 6.0 / 29.0;
+constexpr double kEps = kDelta * kDelta * kDelta;  // (6/29)^3 = 216/24389
 
-double f(double t) { return t > k_eps ? std::cbrt(t) : t / (3.0 * k_delta * k_delta) + 4.0 / 29.0; }
-double f_inv(double u) { return u > k_delta ? u * u * u : 3.0 * k_delta * k_delta * (u - 4.0 / 29.0); }
+double f(double t) { return t > kEps ? std::cbrt(t) : t / (3.0 * kDelta * kDelta) + 4.0 / 29.0; }
+double f_inv(double u) { return u > kDelta ? u * u * u : 3.0 * kDelta * kDelta * (u - 4.0 / 29.0); }
 double f_prime(double t) {
-    if (t > k_eps) {
+    if (t > kEps) {
         const double c = std::cbrt(t);
         return 1.0 / (3.0 * c * c);
     }
-    return 1.0 / (3.0 * k_delta * k_delta);
+    return 1.0 / (3.0 * kDelta * kDelta);
 }
 
 void check_white(const Eigen::Vector3d& w) {

@@ -20,12 +20,12 @@ void check_grid(const std::vector<double>& g) {
                                         format_number(g[i]) + " nm follows " + format_number(g[i - 1]) + " nm");
     }
     const bool any_inside = std::any_of(g.begin(), g.end(), [](double nm) {
-        return nm >= k_color_min_nm && nm <= k_color_max_nm;
+        return nm >= kColorMinNm && nm <= kColorMaxNm;
     });
     if (!any_inside)
         throw std::invalid_argument("ColorMatcher: the grid " + format_number(g.front()) + "-" +
                                     format_number(g.back()) + " nm has no sample inside " +
-                                    format_number(k_color_min_nm) + "-" + format_number(k_color_max_nm) +
+                                    format_number(kColorMinNm) + "-" + format_number(kColorMaxNm) +
                                     " nm; colour needs at least one");
 }
 
@@ -50,7 +50,7 @@ ColorMatcher::ColorMatcher(std::vector<double> wavelength_nm, const Illuminant& 
     // Integer node indices avoid accumulating 380 + k*step rounding; the 5 nm nodes coincide
     // with the illuminant's table rows, so S is read there without interpolation.
     const int step_nm = rule == IntegrationRule::cie_5nm ? 5 : 1;
-    const int first = int(k_color_min_nm), last = int(k_color_max_nm);
+    const int first = int(kColorMinNm), last = int(kColorMaxNm);
     for (int node = first; node <= last; node += step_nm) {
         const double nm = node;
         const Eigen::Vector3d w = illuminant.at(nm) * observer.at(nm);
@@ -77,11 +77,11 @@ ColorMatcher::ColorMatcher(std::vector<double> wavelength_nm, const Illuminant& 
     m_white_xyz = m_weights.colwise().sum().transpose();
 
     std::string note;
-    if (g.front() > k_color_min_nm)
-        note = format_number(k_color_min_nm) + "-" + format_number(g.front()) + " nm held at the " +
+    if (g.front() > kColorMinNm)
+        note = format_number(kColorMinNm) + "-" + format_number(g.front()) + " nm held at the " +
                format_number(g.front()) + " nm value";
-    if (g.back() < k_color_max_nm)
-        note += (note.empty() ? "" : "; ") + format_number(g.back()) + "-" + format_number(k_color_max_nm) +
+    if (g.back() < kColorMaxNm)
+        note += (note.empty() ? "" : "; ") + format_number(g.back()) + "-" + format_number(kColorMaxNm) +
                 " nm held at the " + format_number(g.back()) + " nm value";
     m_extrapolation_note = note;
 }

@@ -4,7 +4,7 @@
 // weight matrix W (n_samples x 3), so XYZ of a spectrum is a dot product and a batch of spectra
 // is one matrix product (Eigen, multi-threaded if Eigen is).
 //
-// Colour range: 380-780 nm (k_color_min_nm..k_color_max_nm). The spectral grid may be anything
+// Colour range: 380-780 nm (kColorMinNm..kColorMaxNm). The spectral grid may be anything
 // strictly increasing (the model's 380-1000 nm at 2 nm, 5 or 10 nm tables, the ~3.6 nm grid of
 // a hyperspectral camera, partial ranges such as 400-700 nm).
 //
@@ -43,8 +43,8 @@
 
 namespace skinspace {
 
-constexpr double k_color_min_nm = 380.0;  // CIE 15 colorimetric range used for every colour
-constexpr double k_color_max_nm = 780.0;
+constexpr double kColorMinNm = 380.0;  // CIE 15 colorimetric range used for every colour
+constexpr double kColorMaxNm = 780.0;
 
 enum class IntegrationRule {
     cie_5nm,       // default, see above

@@ -30,20 +30,20 @@ std::vector<std::string> fill_spectrum(const CsvTable& t, size_t s, std::vector<
         ++count;
         if (first == n) first = i;
         last = i;
-        if (x[i] >= k_color_min_nm && x[i] <= k_color_max_nm) inside = true;
+        if (x[i] >= kColorMinNm && x[i] <= kColorMaxNm) inside = true;
     }
     if (count < 2)
         throw std::runtime_error(where + " has " + std::to_string(count) +
                                  " measured value(s); at least 2 are needed (fill the column or "
                                  "remove it)");
     if (!inside)
-        throw std::runtime_error(where + " has no measured value inside " + format_number(k_color_min_nm) +
-                                 "-" + format_number(k_color_max_nm) + " nm (measured " + format_number(x[first]) + "-" +
+        throw std::runtime_error(where + " has no measured value inside " + format_number(kColorMinNm) +
+                                 "-" + format_number(kColorMaxNm) + " nm (measured " + format_number(x[first]) + "-" +
                                  format_number(x[last]) + " nm); colour needs at least one");
 
     std::vector<std::string> notes;
-    if (x[first] > k_color_min_nm)
-        notes.push_back(format_number(k_color_min_nm) + "-" + format_number(x[first]) + " nm held at the " +
+    if (x[first] > kColorMinNm)
+        notes.push_back(format_number(kColorMinNm) + "-" + format_number(x[first]) + " nm held at the " +
                         format_number(x[first]) + " nm value");
     for (size_t i = 0; i < first; ++i) v[i] = v[first];
     for (size_t i = last + 1; i < n; ++i) v[i] = v[last];
@@ -61,12 +61,12 @@ std::vector<std::string> fill_spectrum(const CsvTable& t, size_t s, std::vector<
         }
         std::string note = format_number(x[i]) + "-" + format_number(x[j - 1]) + " nm interpolated between " +
                            format_number(x[lo]) + " and " + format_number(x[hi]) + " nm";
-        if (x[j - 1] < k_color_min_nm || x[i] > k_color_max_nm) note += " (no effect on colour)";
+        if (x[j - 1] < kColorMinNm || x[i] > kColorMaxNm) note += " (no effect on colour)";
         notes.push_back(note);
         i = j;
     }
-    if (x[last] < k_color_max_nm)
-        notes.push_back(format_number(x[last]) + "-" + format_number(k_color_max_nm) + " nm held at the " + format_number(x[last]) +
+    if (x[last] < kColorMaxNm)
+        notes.push_back(format_number(x[last]) + "-" + format_number(kColorMaxNm) + " nm held at the " + format_number(x[last]) +
                         " nm value");
     return notes;
 }

@@ -71,7 +71,7 @@ public:
     std::vector<T> get_vec(uint64_t max_count = 1u << 26) {
         const uint64_t n = get<uint64_t>();
         if (n > max_count) fail("array of " + std::to_string(n) + " entries is implausible");
-        std::vector<T> v(size_t(n));
+        std::vector<T> v(static_cast<size_t>(n));
         get_bytes(v.data(), size_t(n) * sizeof(T));
         return v;
     }

@@ -19,7 +19,7 @@
 #include <cstring>
 #include <vector>
 
-#include "forward/fast_math.h"
+#include "core/fast_math.h"
 #include "forward/forward_map.h"
 
 namespace skinspace {
@@ -39,11 +39,11 @@ constexpr double SkinParams::*kFields[kParamCount] = {
 void warp_block(Warp w, double* v) {
     Eigen::Map<Eigen::Array<double, ForwardMap::kColorBlock, 1>> block(v);
     switch (w) {
-        case Warp::Linear: return;
+        case Warp::linear: return;
         // Eigen's packet sqrt: std::sqrt in a loop keeps its errno branch and stays scalar.
-        case Warp::Sqrt: block = block.sqrt(); return;
-        case Warp::QuarticRoot: block = block.sqrt().sqrt(); return;
-        case Warp::Cbrt: {
+        case Warp::sqrt: block = block.sqrt(); return;
+        case Warp::quartic_root: block = block.sqrt().sqrt(); return;
+        case Warp::cbrt: {
             bool all_in = true;
 #pragma omp simd reduction(&& : all_in)
             for (int i = 0; i < ForwardMap::kColorBlock; ++i) all_in = all_in && v[i] >= 1e-30 && v[i] <= 1e30;
@@ -169,10 +169,10 @@ ForwardMap::FastCell ForwardMap::locate_fast(const SkinParams& p) const {
         c.clamped |= !(vc == v);
         double u = vc;
         switch (m_warp[d]) {
-            case Warp::Linear: break;
-            case Warp::Sqrt: u = std::sqrt(vc); break;
-            case Warp::Cbrt: u = fast::cbrt_d(vc); break;
-            case Warp::QuarticRoot: u = std::sqrt(std::sqrt(vc)); break;
+            case Warp::linear: break;
+            case Warp::sqrt: u = std::sqrt(vc); break;
+            case Warp::cbrt: u = fast::cbrt_d(vc); break;
+            case Warp::quartic_root: u = std::sqrt(std::sqrt(vc)); break;
         }
         const double t = (u - m_u_min[d]) * m_inv_step[d];
         // t >= 0 up to rounding, where truncation is floor; a rounded -0.x gives cell 0, f = 0.

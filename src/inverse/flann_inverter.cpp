@@ -7,7 +7,7 @@ namespace {
 
 class FlannInverter final : public Inverter {
 public:
-    using Inverter::Inverter;
+    FlannInverter(const InverterSetup& setup, InverterTables tables) : Inverter(setup, std::move(tables)) {}
     InverseMethod method() const override { return InverseMethod::flann; }
     bool has_uncertainty() const override { return m_setup.inverse.uncertainty; }
     void invert(const float* rgb, size_t n, InverseResult* out, InverterStats* stats) const override {

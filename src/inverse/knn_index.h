@@ -1,7 +1,7 @@
 #pragma once
 // KnnIndex: exact k-nearest-neighbour search over 3-D colour features (FLANN
 // KDTreeSingleIndex, i.e. one k-d tree searched exhaustively - checks = unlimited, eps = 0 - so
-// the result equals brute force; tests/inverse/knn_test.cpp compares them).
+// the result equals brute force; tests/inverse/inverse_map_test.cpp KnnIndex.EqualsBruteForce compares them).
 //
 // Distances are squared Euclidean in the feature space (out_dist_sqr), float precision.
 //

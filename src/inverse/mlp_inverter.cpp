@@ -6,6 +6,7 @@
 #include "color/ciede2000.h"
 #include "color/cielab.h"
 #include "color/srgb.h"
+#include "core/paths.h"
 #include "inverse/inverter.h"
 #include "inverse/mlp_invert.h"
 #include "mlp/skin_mlp.h"

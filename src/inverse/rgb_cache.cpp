@@ -8,7 +8,7 @@
 
 #include "color/ciede2000.h"
 #include "color/cielab.h"
-#include "color/fast_math_f.h"
+#include "core/fast_math.h"
 #include "color/srgb.h"
 
 namespace skinspace {

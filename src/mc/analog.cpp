@@ -98,9 +98,9 @@ Estimate simulate_analog(const Medium& m, double t, double mu_a_epi, double mu_a
                 }
                 if (left) break;
                 w *= L.albedo[layer];
-                if (w < k_roulette_threshold) {
-                    if (rng.uniform() >= k_roulette_survival) break;
-                    w /= k_roulette_survival;
+                if (w < kRouletteThreshold) {
+                    if (rng.uniform() >= kRouletteSurvival) break;
+                    w /= kRouletteSurvival;
                 }
                 if (++events >= max_events) {
                     ++tally.capped;

@@ -5,7 +5,7 @@
 //    that reaches the epidermis/dermis interface stops there and spends the remaining optical
 //    depth with the other layer's mu_t;
 //  - absorb-and-continue (implicit capture): at each interaction weight *= mu_s / mu_t;
-//  - Russian roulette once weight < k_roulette_threshold (unbiased);
+//  - Russian roulette once weight < kRouletteThreshold (unbiased);
 //  - surfaces per Medium::boundary (Fresnel: probabilistic reflection, the remaining optical
 //    depth of the step continues after the reflection).
 // Cap: walks reaching WalkLimits::max_events_per_walk are dropped; Estimate::R_cap_bias_bound

@@ -13,13 +13,13 @@ namespace skinspace::mc {
 
 // Walks per batch. Part of the determinism contract: a batch is the unit of RNG seeding and of
 // work hand-out, so changing this changes every result (not its distribution).
-inline constexpr uint64_t k_walks_per_batch = 4096;
+inline constexpr uint64_t kWalksPerBatch = 4096;
 
 // Russian roulette (both estimators): when a walk's weight bound falls below the threshold it
-// survives with probability k_roulette_survival and its weight is divided by that probability.
+// survives with probability kRouletteSurvival and its weight is divided by that probability.
 // Unbiased for any threshold; 1e-4 keeps the variance added by roulette negligible.
-inline constexpr double k_roulette_threshold = 1e-4;
-inline constexpr double k_roulette_survival = 0.1;
+inline constexpr double kRouletteThreshold = 1e-4;
+inline constexpr double kRouletteSurvival = 0.1;
 
 enum class Boundary {
     IndexMatched,  // a walk reaching a surface leaves

@@ -10,7 +10,7 @@
 
 namespace skinspace::mc {
 
-inline constexpr double k_pi = 3.14159265358979323846;
+inline constexpr double kPi = 3.14159265358979323846;
 
 struct Direction {
     double x, y, z;
@@ -20,7 +20,7 @@ struct Direction {
 // steradian: integrates to 1 over the sphere (so p = 1/(4 pi) at g = 0).
 inline double hg_phase(double g, double cos_theta) {
     const double denom = 1.0 + g * g - 2.0 * g * cos_theta;
-    return (1.0 - g * g) / (4.0 * k_pi * denom * std::sqrt(denom));
+    return (1.0 - g * g) / (4.0 * kPi * denom * std::sqrt(denom));
 }
 
 // Samples cos(theta) of the HG phase function by inverting its CDF (Henyey & Greenstein 1941;
@@ -58,7 +58,7 @@ private:
 // sine's Taylor series through x^19 on |x| <= pi/2 (truncation error < 3e-16). Used for the
 // scattering azimuth, where it is several times cheaper than std::cos (no range reduction).
 inline double cos_pi(double u) {
-    const double x = k_pi * (u - 0.5);
+    const double x = kPi * (u - 0.5);
     const double x2 = x * x;
     // Horner in x^2 over the coefficients (-1)^k / (2k+1)!, k = 0..9.
     double p = -1.0 / 121645100408832000.0;          // -1/19!
@@ -106,7 +106,7 @@ inline double scatter_uz(double uz, double cos_theta, double cos_phi) {
 inline Direction sample_cosine_inward(double u1, double u2) {
     const double cos_theta = std::sqrt(u1);
     const double sin_theta = std::sqrt(1.0 - u1);
-    const double phi = 2.0 * k_pi * u2;
+    const double phi = 2.0 * kPi * u2;
     return {sin_theta * std::cos(phi), sin_theta * std::sin(phi), cos_theta};
 }
 

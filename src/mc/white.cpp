@@ -96,7 +96,7 @@ void validate_thicknesses(const std::vector<double>& t) {
 
 // Path length at which w exp(-mu_a_min L) falls below the roulette threshold.
 double roulette_path(double w, double mu_a_min) {
-    return mu_a_min > 0 ? std::log(w / k_roulette_threshold) / mu_a_min
+    return mu_a_min > 0 ? std::log(w / kRouletteThreshold) / mu_a_min
                         : std::numeric_limits<double>::infinity();
 }
 
@@ -170,8 +170,8 @@ WhiteWalks trace_white(const Medium& m, const std::vector<double>& thickness_cm,
                     break;
                 }
                 if (path.total() > l_roulette) {
-                    if (rng.uniform() >= k_roulette_survival) break;
-                    w /= k_roulette_survival;
+                    if (rng.uniform() >= kRouletteSurvival) break;
+                    w /= kRouletteSurvival;
                     l_roulette = roulette_path(w, mu_a_min);
                 }
                 if (++events >= max_events) {

@@ -8,8 +8,8 @@
 //
 // Cut-off. The caller passes mu_a_min_per_cm, the smallest absorption coefficient (either layer)
 // of any tone the walks will be reweighted for. A walk's contribution to every such tone is
-// bounded by b = w * exp(-mu_a_min * L); once b < k_roulette_threshold the walk plays Russian
-// roulette (survives with probability k_roulette_survival, w /= that probability). Roulette
+// bounded by b = w * exp(-mu_a_min * L); once b < kRouletteThreshold the walk plays Russian
+// roulette (survives with probability kRouletteSurvival, w /= that probability). Roulette
 // preserves the expected weight, so the estimate is unbiased for every tone; tones with
 // mu_a < mu_a_min are still unbiased but get a larger variance. mu_a_min = 0 disables roulette.
 //
@@ -17,7 +17,7 @@
 // counted in walks_capped; its lost contribution to any tone with mu_a >= mu_a_min is at most
 // its b at the cap (its future contribution is w exp(-mu_a L_exit) <= b in expectation).
 // WhiteWalks::capped_bound_sum / walks_launched therefore bounds the absolute bias of every such
-// tone's R (and T). Since b <= 1 always and b <= k_roulette_threshold / k_roulette_survival =
+// tone's R (and T). Since b <= 1 always and b <= kRouletteThreshold / kRouletteSurvival =
 // 1e-3 once a walk has played roulette, a walk capped after its first roulette adds at most
 // 1e-3 / walks_launched to the bound; with mu_a_min > 0 and the default cap a walk would have to survive thousands of roulettes
 // (probability 0.1 each) to reach it, so walks_capped is 0 in practice. With mu_a_min = 0 the

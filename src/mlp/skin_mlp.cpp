@@ -7,7 +7,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "color/fast_math_f.h"
+#include "core/fast_math.h"
 #include "core/atomic_file.h"
 #include "core/binary_io.h"
 #include "table/table_identity.h"
@@ -259,7 +259,7 @@ SkinMlp SkinMlp::load(const std::string& path, const SkinTable* table) {
     m.scaling.dec_scale = r.get_vec<double>();
     for (Warp& v : m.warp) {
         const int32_t k = r.get<int32_t>();
-        if (k < 0 || k > int32_t(Warp::QuarticRoot)) r.fail("unknown warp code " + std::to_string(k));
+        if (k < 0 || k > int32_t(Warp::quartic_root)) r.fail("unknown warp code " + std::to_string(k));
         v = Warp(k);
     }
     for (double& v : m.invalid_params) v = r.get<double>();

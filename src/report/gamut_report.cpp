@@ -77,12 +77,12 @@ json histogram2d(const std::vector<float>& lab, int cx, int cy, const Eigen::Vec
     return json{{"x_edges", xe}, {"y_edges", ye}, {"counts", counts}};
 }
 
-constexpr double k_ita_lo = -90, k_ita_hi = 90, k_ita_bin = 5;
+constexpr double kItaLo = -90, kItaHi = 90, kItaBin = 5;
 
 std::vector<double> ita_counts(const std::vector<double>& ita) {
-    std::vector<double> c(size_t((k_ita_hi - k_ita_lo) / k_ita_bin), 0.0);
+    std::vector<double> c(size_t((kItaHi - kItaLo) / kItaBin), 0.0);
     for (double a : ita) {
-        const int i = std::clamp(int(std::floor((a - k_ita_lo) / k_ita_bin)), 0, int(c.size()) - 1);
+        const int i = std::clamp(int(std::floor((a - kItaLo) / kItaBin)), 0, int(c.size()) - 1);
         c[size_t(i)] += 1;
     }
     return c;
@@ -176,7 +176,7 @@ json gamut_report(const ReportTable& t, const std::vector<MeasuredSet>& sets, co
     std::vector<double> ita_fraction = ita_counts(table_ita);
     for (double& f : ita_fraction) f /= double(std::max<size_t>(n_cloud, 1));
     std::vector<double> ita_edges;
-    for (double e = k_ita_lo; e <= k_ita_hi + 1e-9; e += k_ita_bin) ita_edges.push_back(e);
+    for (double e = kItaLo; e <= kItaHi + 1e-9; e += kItaBin) ita_edges.push_back(e);
 
     // Plot box: whole units, L* clipped to 0..100.
     Eigen::Vector3d box_lo, box_hi;

@@ -28,7 +28,7 @@ MeasuredSet load_measured_set(const std::string& path) {
         lo = std::min(lo, raw.x[i]);
         hi = std::max(hi, raw.x[i]);
     }
-    if (!raw.columns.empty() && std::isfinite(lo) && (hi < k_color_min_nm || lo > k_color_max_nm))
+    if (!raw.columns.empty() && std::isfinite(lo) && (hi < kColorMinNm || lo > kColorMaxNm))
         throw std::runtime_error(path + ": measured set covers " + format_number(lo) + "-" + format_number(hi) +
                                  " nm, entirely outside 380-780 nm (the CIE colorimetric range every report "
                                  "needs for colour); give spectra with measured bands inside 380-780 nm");

@@ -6,39 +6,39 @@
 namespace skinspace {
 
 Warp parse_warp(const std::string& n) {
-    if (n == "linear") return Warp::Linear;
-    if (n == "sqrt") return Warp::Sqrt;
-    if (n == "cbrt") return Warp::Cbrt;
-    if (n == "quartic_root") return Warp::QuarticRoot;
+    if (n == "linear") return Warp::linear;
+    if (n == "sqrt") return Warp::sqrt;
+    if (n == "cbrt") return Warp::cbrt;
+    if (n == "quartic_root") return Warp::quartic_root;
     throw std::invalid_argument("unknown warp '" + n + "' (valid: linear, sqrt, cbrt, quartic_root)");
 }
 
 const char* warp_name(Warp w) {
     switch (w) {
-        case Warp::Linear: return "linear";
-        case Warp::Sqrt: return "sqrt";
-        case Warp::Cbrt: return "cbrt";
-        case Warp::QuarticRoot: return "quartic_root";
+        case Warp::linear: return "linear";
+        case Warp::sqrt: return "sqrt";
+        case Warp::cbrt: return "cbrt";
+        case Warp::quartic_root: return "quartic_root";
     }
     return "?";
 }
 
 double warp_forward(Warp w, double v) {
     switch (w) {
-        case Warp::Linear: return v;
-        case Warp::Sqrt: return std::sqrt(v);
-        case Warp::Cbrt: return std::cbrt(v);
-        case Warp::QuarticRoot: return std::sqrt(std::sqrt(v));
+        case Warp::linear: return v;
+        case Warp::sqrt: return std::sqrt(v);
+        case Warp::cbrt: return std::cbrt(v);
+        case Warp::quartic_root: return std::sqrt(std::sqrt(v));
     }
     return v;
 }
 
 double warp_inverse(Warp w, double u) {
     switch (w) {
-        case Warp::Linear: return u;
-        case Warp::Sqrt: return u * u;
-        case Warp::Cbrt: return u * u * u;
-        case Warp::QuarticRoot: return (u * u) * (u * u);
+        case Warp::linear: return u;
+        case Warp::sqrt: return u * u;
+        case Warp::cbrt: return u * u * u;
+        case Warp::quartic_root: return (u * u) * (u * u);
     }
     return u;
 }

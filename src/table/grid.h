@@ -14,7 +14,7 @@
 
 namespace skinspace {
 
-enum class Warp { Linear, Sqrt, Cbrt, QuarticRoot };
+enum class Warp { linear, sqrt, cbrt, quartic_root };
 
 // "linear" | "sqrt" | "cbrt" | "quartic_root"; throws std::invalid_argument listing them.
 Warp parse_warp(const std::string& name);
@@ -24,17 +24,17 @@ double warp_inverse(Warp w, double u);      // u -> value
 // The same in float, inline and branch-light for batch lookups (the RGB cache).
 inline float warp_inverse_f(Warp w, float u) {
     switch (w) {
-        case Warp::Linear: return u;
-        case Warp::Sqrt: return u * u;
-        case Warp::Cbrt: return u * u * u;
-        case Warp::QuarticRoot: return (u * u) * (u * u);
+        case Warp::linear: return u;
+        case Warp::sqrt: return u * u;
+        case Warp::cbrt: return u * u * u;
+        case Warp::quartic_root: return (u * u) * (u * u);
     }
     return u;
 }
 
 struct Axis {
     std::string name;      // parameter name, e.g. "melanin"
-    Warp warp = Warp::Linear;
+    Warp warp = Warp::linear;
     double min = 0, max = 1;
     int nodes = 2;
     std::vector<double> values() const;  // node values (unwarped), min and max included

@@ -201,7 +201,7 @@ void write_h5_contents(H5::H5File& f, const SkinTable& t) {
 // The file is built in memory (core driver) and written to disk in one piece at close:
 // with the default driver a full disk failed only inside H5Fclose, which H5File's destructor
 // merely prints, leaving a truncated table renamed into place, and the half-closed file then
-// crashed libhdf5's atexit cleanup (tests/table/full_disk_test.cpp, full_disk_cli_test.cpp).
+// crashed libhdf5's atexit cleanup (tests/bake/full_disk_test.cpp, full_disk_cli_test.cpp).
 void write_h5(const SkinTable& t, const std::string& path) {
     H5::FileAccPropList fapl;
     fapl.setCore(size_t(1) << 20, true);  // grow in 1 MiB steps; written to `path` at close

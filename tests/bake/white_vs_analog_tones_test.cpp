@@ -1,7 +1,7 @@
 // The two estimators on real skin tones: 20 parameter sets drawn over the whole 5-D space
 // (uniform in the table's warped axes), at 3 wavelengths, with both exits: 120 comparisons of
 // simulate_tone(white) against simulate_tone(analog), independent seeds. Each difference is
-// within k_sigma combined standard errors and the chi^2 of all 120 z-scores lies between its
+// within kSigma combined standard errors and the chi^2 of all 120 z-scores lies between its
 // 0.001 and 0.999 quantiles (too small would mean overestimated errors).
 #include <gtest/gtest.h>
 
@@ -15,8 +15,8 @@
 namespace skinspace {
 namespace {
 
-constexpr double k_sigma = 4.0;  // two-sided 6e-5 per comparison, < 1 % for any of 120
-constexpr uint64_t k_walks = 3000;
+constexpr double kSigma = 4.0;  // two-sided 6e-5 per comparison, < 1 % for any of 120
+constexpr uint64_t kWalks = 3000;
 
 double chi2_quantile(double dof, double z_normal) {  // Wilson-Hilferty, < 1e-3 relative here
     const double h = 2.0 / (9.0 * dof);
@@ -39,8 +39,8 @@ TEST(WhiteVsAnalogTones, AgreeOverTheWholeSpaceAtThreeWavelengthsBothExits) {
         p.oxygenation = lerp(0.001, 1);
         p.thickness_um = std::pow(lerp(std::sqrt(10.0), std::sqrt(350.0)), 2);
         for (ExitBoundary exit : {ExitBoundary::IndexMatched, ExitBoundary::Fresnel}) {
-            ToneSimulation w = simulate_tone(optics, p, wavelengths, k_walks, Estimator::White, exit, 100 + tone);
-            ToneSimulation a = simulate_tone(optics, p, wavelengths, k_walks, Estimator::Analog, exit, 900 + tone);
+            ToneSimulation w = simulate_tone(optics, p, wavelengths, kWalks, Estimator::White, exit, 100 + tone);
+            ToneSimulation a = simulate_tone(optics, p, wavelengths, kWalks, Estimator::Analog, exit, 900 + tone);
             for (size_t i = 0; i < wavelengths.size(); ++i) {
                 const mc::Estimate& ew = w.estimates[i];
                 const mc::Estimate& ea = a.estimates[i];
@@ -49,7 +49,7 @@ TEST(WhiteVsAnalogTones, AgreeOverTheWholeSpaceAtThreeWavelengthsBothExits) {
                 double z = (ew.R - ea.R) / sigma;
                 chi2 += z * z;
                 ++n;
-                EXPECT_LT(std::abs(z), k_sigma)
+                EXPECT_LT(std::abs(z), kSigma)
                     << "tone " << tone << " (V_m " << p.melanin << ", phi " << p.eumelanin_ratio << ", V_b " << p.blood
                     << ", s " << p.oxygenation << ", t " << p.thickness_um << " um) at " << wavelengths[i]
                     << " nm, exit " << exit_boundary_name(exit) << ": white " << ew.R << " analog " << ea.R;

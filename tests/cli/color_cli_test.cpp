@@ -2,6 +2,7 @@
 // ($SKINSPACE_CLI) on the measured example files and on bad inputs.
 #include <gtest/gtest.h>
 
+#include "support/temp_dir.h"
 #include "support/cli.h"
 
 #include <sys/wait.h>
@@ -77,7 +78,7 @@ protected:
     }
 
     std::string measured(const std::string& file) {
-        return skinspace::root_dir() + "/../shared/data/measured/" + file;
+        return skinspace::testing::root() + "/../shared/data/measured/" + file;
     }
 
     void expect_bad_input(const std::string& path, const std::string& where) {

@@ -321,24 +321,25 @@ TEST_F(MapsCli, UnknownColourSpaceAndMethodAreClearErrors) {
     EXPECT_FALSE(fs::exists(out));
 }
 
-TEST_F(MapsCli, InvertByCacheBuildsInMemoryOrLoads) {
+TEST_F(MapsCli, InvertByCacheLoadsTheTablesCache) {
     std::string in = write("rgb.csv", "r,g,b\n0.4,0.25,0.2\n0.3,0.2,0.15\n"), out = m_dir.file("out.csv");
-    // No cache yet: built in memory, with a note.
-    auto r = cli("invert --method cache --rgb-csv " + q(in) + " -o " + q(out));
-    ASSERT_EQ(r.exit_code, 0) << r.err;
-    EXPECT_NE(r.err.find("in memory"), std::string::npos) << r.err;
-    CsvTable t = read_output(out);
-    ASSERT_EQ(t.x.size(), 2u);
-    for (double v : column(t, "residual_de00")) EXPECT_LT(v, 1.0);
-    // A saved cache (default location <table>.cache) is loaded.
+    // A saved cache at the default location <table>.cache is loaded, by CSV runs as by images
+    // (one policy, inverse/cache_store.h; when absent, the full cache is built and saved: the
+    // image tests and the demo go through that).
     std::string cache = m_dir.file("t.cache");
-    r = cli("build-cache --resolution 16 -o " + q(cache));
+    auto r = cli("build-cache --resolution 16 -o " + q(cache));
     ASSERT_EQ(r.exit_code, 0) << r.err;
     ASSERT_TRUE(fs::exists(cache));
     fs::copy_file(cache, s_table + ".cache", fs::copy_options::overwrite_existing);
-    r = cli("invert --method cache --refine never --rgb-csv " + q(in) + " -o " + q(out));
-    EXPECT_EQ(r.exit_code, 0) << r.err;
-    EXPECT_EQ(r.err.find("in memory"), std::string::npos) << r.err;
+    for (const char* refine : {"never", "untrusted"}) {
+        r = cli(std::string("invert --method cache --refine ") + refine + " --rgb-csv " + q(in) + " -o " + q(out));
+        EXPECT_EQ(r.exit_code, 0) << r.err;
+        EXPECT_EQ(r.err.find("building it"), std::string::npos) << r.err;
+        CsvTable t = read_output(out);
+        ASSERT_EQ(t.x.size(), 2u);
+        if (std::string(refine) == "untrusted")
+            for (double v : column(t, "residual_de00")) EXPECT_LT(v, 1.0);
+    }
     fs::remove(s_table + ".cache");
     // (A cache of another table is refused: tests/inverse/rgb_cache_test.cpp.)
     r = cli("invert --method flann --refine never --rgb-csv " + q(in) + " -o " + q(out));

@@ -19,10 +19,10 @@ namespace {
 
 // D65 / 2 degree white as ColorMatcher computes it (also cielab_test.cpp), rounded to float
 // once: the double oracle gets the very same white.
-const float k_white_f[3] = {0.9504296694021496f, 1.0f, 1.0888005470297513f};
-const Eigen::Vector3d k_white(k_white_f[0], k_white_f[1], k_white_f[2]);
+const float kWhiteF[3] = {0.9504296694021496f, 1.0f, 1.0888005470297513f};
+const Eigen::Vector3d kWhite(kWhiteF[0], kWhiteF[1], kWhiteF[2]);
 
-constexpr double k_pi = 3.14159265358979323846;
+constexpr double kPi = 3.14159265358979323846;
 
 // Error budget of the float path against double on the same float XYZ, from the unit roundoff
 // u = 2^-24 = 6.0e-8 (first order). f(t) = cbrt(t) costs < 2u relative (fast_math_f.h: 1e-7)
@@ -32,9 +32,9 @@ constexpr double k_pi = 3.14159265358979323846;
 // Lipschitz in it with constant < (1 + G) sqrt(1 + |R_T| / 2) < 1.5 * 1.37 = 2.1, so 7.1e-4;
 // the float arithmetic of the formula itself on Lab of magnitude <= ~120 adds < 1e-4 (measured
 // 6e-5 with a correctly rounded cube root). Hence:
-constexpr double k_abs_tol = 8e-4;   // for dE00 <= 10
-constexpr double k_rel_tol = 1e-4;   // above: 8e-4 / 10, rounded up
-constexpr double k_small_de = 10.0;
+constexpr double kAbsTol = 8e-4;   // for dE00 <= 10
+constexpr double kRelTol = 1e-4;   // above: 8e-4 / 10, rounded up
+constexpr double kSmallDe = 10.0;
 
 // Hue angle h' and chroma C' of both colours in double, as ciede2000.cpp computes them: the
 // oracle's side of the 180-degree discontinuity.
@@ -47,7 +47,7 @@ HuePair hue_pair(const Eigen::Vector3d& lab1, const Eigen::Vector3d& lab2) {
     const double c7 = std::pow(c_bar, 7.0);
     const double g = 0.5 * (1.0 - std::sqrt(c7 / (c7 + 6103515625.0)));
     auto hue = [&](const Eigen::Vector3d& lab) {
-        const double h = std::atan2(lab.z(), (1.0 + g) * lab.y()) * 180.0 / k_pi;
+        const double h = std::atan2(lab.z(), (1.0 + g) * lab.y()) * 180.0 / kPi;
         return h < 0.0 ? h + 360.0 : h;
     };
     return {hue(lab2) - hue(lab1), std::hypot((1.0 + g) * lab1.y(), lab1.z()),
@@ -60,7 +60,7 @@ HuePair hue_pair(const Eigen::Vector3d& lab1, const Eigen::Vector3d& lab2) {
 bool near_hue_discontinuity(const HuePair& p) {
     const double c_min = std::min(p.c1p, p.c2p);
     if (c_min <= 0.0) return false;  // achromatic: no hue branch
-    const double band_deg = 5e-4 + 2.0 * (180.0 / k_pi) * 2e-4 / c_min;
+    const double band_deg = 5e-4 + 2.0 * (180.0 / kPi) * 2e-4 / c_min;
     return std::abs(std::abs(p.dh_raw_deg) - 180.0) < band_deg;
 }
 
@@ -71,22 +71,22 @@ struct PairSet {
         x2.push_back(float(b.x())), y2.push_back(float(b.y())), z2.push_back(float(b.z()));
     }
     void add_lab(const Eigen::Vector3d& lab1, const Eigen::Vector3d& lab2) {
-        add(lab_to_xyz(lab1, k_white), lab_to_xyz(lab2, k_white));
+        add(lab_to_xyz(lab1, kWhite), lab_to_xyz(lab2, kWhite));
     }
     std::size_t size() const { return x1.size(); }
     std::vector<float> run() const {
         std::vector<float> out(size());
         ciede2000_xyz_batch(x1.data(), y1.data(), z1.data(), x2.data(), y2.data(), z2.data(), size(),
-                            k_white_f, out.data());
+                            kWhiteF, out.data());
         return out;
     }
-    Eigen::Vector3d lab1(std::size_t i) const { return xyz_to_lab(Eigen::Vector3d(x1[i], y1[i], z1[i]), k_white); }
-    Eigen::Vector3d lab2(std::size_t i) const { return xyz_to_lab(Eigen::Vector3d(x2[i], y2[i], z2[i]), k_white); }
+    Eigen::Vector3d lab1(std::size_t i) const { return xyz_to_lab(Eigen::Vector3d(x1[i], y1[i], z1[i]), kWhite); }
+    Eigen::Vector3d lab2(std::size_t i) const { return xyz_to_lab(Eigen::Vector3d(x2[i], y2[i], z2[i]), kWhite); }
 };
 
 // The 34 pairs of Sharma, Wu & Dalal 2005 Table 1 (doi:10.1002/col.20070), L1 a1 b1 L2 a2 b2 dE00;
 // the same transcription as ciede2000_test.cpp.
-const double k_sharma[34][7] = {
+const double kSharma[34][7] = {
     {50.0000, 2.6772, -79.7751, 50.0000, 0.0000, -82.7485, 2.0425},
     {50.0000, 3.1571, -77.2803, 50.0000, 0.0000, -82.7485, 2.8615},
     {50.0000, 2.8361, -74.0200, 50.0000, 0.0000, -82.7485, 3.4412},
@@ -126,9 +126,9 @@ const double k_sharma[34][7] = {
 TEST(Ciede2000Batch, SharmaWuDalalTable1LabVariant) {
     // The table's 4 decimals (rounding 5e-5) plus the float path's own error on Lab input
     // (< 1e-4, the last term of the budget above).
-    constexpr double k_tol = 1.5e-4;
+    constexpr double kTol = 1.5e-4;
     std::vector<float> c[6];
-    for (const auto& p : k_sharma)
+    for (const auto& p : kSharma)
         for (int k = 0; k < 6; ++k) c[k].push_back(float(p[k]));
     std::vector<float> out(34), swapped(34);
     ciede2000_lab_batch(c[0].data(), c[1].data(), c[2].data(), c[3].data(), c[4].data(),
@@ -137,9 +137,9 @@ TEST(Ciede2000Batch, SharmaWuDalalTable1LabVariant) {
                         c[2].data(), 34, swapped.data());
     double worst = 0.0;
     for (int i = 0; i < 34; ++i) {
-        worst = std::max(worst, std::abs(out[i] - k_sharma[i][6]));
-        EXPECT_NEAR(out[i], k_sharma[i][6], k_tol) << "pair " << i + 1;
-        EXPECT_NEAR(swapped[i], out[i], k_tol) << "pair " << i + 1 << " not symmetric";
+        worst = std::max(worst, std::abs(out[i] - kSharma[i][6]));
+        EXPECT_NEAR(out[i], kSharma[i][6], kTol) << "pair " << i + 1;
+        EXPECT_NEAR(swapped[i], out[i], kTol) << "pair " << i + 1 << " not symmetric";
     }
     std::printf("[ figure   ] float batch CIEDE2000 vs Sharma et al. Table 1: max |error| = %.2e over 34 pairs\n",
                 worst);
@@ -149,24 +149,24 @@ TEST(Ciede2000Batch, SharmaWuDalalTable1LabVariant) {
 // a*, b* -60..60), skin-like colours with small differences (the fit residual's regime),
 // near-neutral colours, pairs with hues about 180 degrees apart, and identical pairs.
 TEST(Ciede2000Batch, MatchesDoublePathOnRandomPairs) {
-    constexpr int k_per_kind = 25000;
+    constexpr int kPerKind = 25000;
     std::mt19937_64 rng(20261214);
     std::uniform_real_distribution<double> u01(0.0, 1.0);
     auto u = [&](double lo, double hi) { return lo + (hi - lo) * u01(rng); };
     std::normal_distribution<double> nd(0.0, 1.0);
     PairSet s;
-    for (int i = 0; i < k_per_kind; ++i)  // general
+    for (int i = 0; i < kPerKind; ++i)  // general
         s.add_lab({u(0, 100), u(-60, 60), u(-60, 60)}, {u(0, 100), u(-60, 60), u(-60, 60)});
-    for (int i = 0; i < k_per_kind; ++i) {  // skin-like, small differences
+    for (int i = 0; i < kPerKind; ++i) {  // skin-like, small differences
         const Eigen::Vector3d lab(u(20, 85), u(0, 35), u(0, 40));
         s.add_lab(lab, lab + 2.0 * Eigen::Vector3d(nd(rng), nd(rng), nd(rng)));
     }
-    for (int i = 0; i < k_per_kind; ++i) {  // near-neutral, chroma < ~1.4
+    for (int i = 0; i < kPerKind; ++i) {  // near-neutral, chroma < ~1.4
         const double l = u(0, 100);
         s.add_lab({l, u(-1, 1), u(-1, 1)}, {l + u(-2, 2), u(-1, 1), u(-1, 1)});
     }
-    for (int i = 0; i < k_per_kind; ++i) {  // hue differences 180 +- 2 degrees
-        const double h = u(0, 2 * k_pi), dh = k_pi + u(-2, 2) * k_pi / 180.0;
+    for (int i = 0; i < kPerKind; ++i) {  // hue differences 180 +- 2 degrees
+        const double h = u(0, 2 * kPi), dh = kPi + u(-2, 2) * kPi / 180.0;
         const double c1 = u(0.5, 60), c2 = u(0.5, 60), l = u(10, 90);
         s.add_lab({l, c1 * std::cos(h), c1 * std::sin(h)},
                   {l + u(-5, 5), c2 * std::cos(h + dh), c2 * std::sin(h + dh)});
@@ -194,10 +194,10 @@ TEST(Ciede2000Batch, MatchesDoublePathOnRandomPairs) {
         const double ref = ciede2000(lab1, lab2);
         const double err = std::abs(out[i] - ref);
         sum_sq += err * err;
-        const bool small = ref <= k_small_de;
+        const bool small = ref <= kSmallDe;
         if (small) worst_abs = std::max(worst_abs, err);
         else worst_rel = std::max(worst_rel, err / ref);
-        if (err > (small ? k_abs_tol : k_rel_tol * ref) && ++failures <= 10)
+        if (err > (small ? kAbsTol : kRelTol * ref) && ++failures <= 10)
             ADD_FAILURE() << "pair " << i << ": Lab " << lab1.transpose() << " vs " << lab2.transpose()
                           << ": float " << out[i] << ", double " << ref;
     }
@@ -214,7 +214,7 @@ TEST(Ciede2000Batch, EdgesZeroNegativeHugeNonFinite) {
     const float nan = std::nanf(""), inf = INFINITY;
     PairSet s;
     s.add({0, 0, 0}, {0, 0, 0});                                          // 0: black vs black
-    s.add({0, 0, 0}, k_white);                                            // 1: black vs white
+    s.add({0, 0, 0}, kWhite);                                            // 1: black vs white
     s.add({0.2, 0.3, 0.1}, {0.2, 0.3, 0.1});                              // 2: identical
     s.add({-0.01, 0.02, -0.005}, {0.001, 0.0, 0.002});                    // 3: negative XYZ
     s.add({1e30, 2e30, 1e30}, {0.5, 0.5, 0.5});                           // 4: huge, finite
@@ -226,7 +226,7 @@ TEST(Ciede2000Batch, EdgesZeroNegativeHugeNonFinite) {
     EXPECT_EQ(out[0], 0.0f);
     EXPECT_EQ(out[2], 0.0f);
     for (int i : {1, 3, 8})
-        EXPECT_NEAR(out[i], ciede2000(s.lab1(i), s.lab2(i)), k_abs_tol * std::max(1.0, out[i] / k_small_de))
+        EXPECT_NEAR(out[i], ciede2000(s.lab1(i), s.lab2(i)), kAbsTol * std::max(1.0, out[i] / kSmallDe))
             << "pair " << i;
     EXPECT_TRUE(std::isfinite(out[4]) && out[4] > 100.0f) << out[4];
     for (int i : {5, 6, 7}) EXPECT_TRUE(std::isnan(out[i])) << "pair " << i << ": " << out[i];
@@ -234,7 +234,7 @@ TEST(Ciede2000Batch, EdgesZeroNegativeHugeNonFinite) {
     // In place (out = x1), and the Lab variant's NaN.
     std::vector<float> x1 = s.x1;
     ciede2000_xyz_batch(x1.data(), s.y1.data(), s.z1.data(), s.x2.data(), s.y2.data(), s.z2.data(),
-                        s.size(), k_white_f, x1.data());
+                        s.size(), kWhiteF, x1.data());
     for (std::size_t i = 0; i < s.size(); ++i)
         if (std::isnan(out[i])) EXPECT_TRUE(std::isnan(x1[i]));
         else EXPECT_EQ(x1[i], out[i]) << "pair " << i;
@@ -243,7 +243,7 @@ TEST(Ciede2000Batch, EdgesZeroNegativeHugeNonFinite) {
     ciede2000_lab_batch(l1, a1, b1, l2, a2, b1, 2, lab_out);
     EXPECT_EQ(lab_out[0], 0.0f);
     EXPECT_TRUE(std::isnan(lab_out[1]));
-    ciede2000_xyz_batch(nullptr, nullptr, nullptr, nullptr, nullptr, nullptr, 0, k_white_f, nullptr);
+    ciede2000_xyz_batch(nullptr, nullptr, nullptr, nullptr, nullptr, nullptr, 0, kWhiteF, nullptr);
 }
 
 TEST(Ciede2000Batch, RejectsBadWhite) {

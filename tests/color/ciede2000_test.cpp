@@ -18,7 +18,7 @@ struct SharmaPair {
     double l1, a1, b1, l2, a2, b2, de00;
 };
 
-const SharmaPair k_sharma[] = {
+const SharmaPair kSharma[] = {
     {50.0000, 2.6772, -79.7751, 50.0000, 0.0000, -82.7485, 2.0425},
     {50.0000, 3.1571, -77.2803, 50.0000, 0.0000, -82.7485, 2.8615},
     {50.0000, 2.8361, -74.0200, 50.0000, 0.0000, -82.7485, 3.4412},
@@ -58,16 +58,16 @@ const SharmaPair k_sharma[] = {
 TEST(Ciede2000, SharmaWuDalalTable1) {
     // The table gives 4 decimals, so 1e-4 allows the rounding of the published value (5e-5)
     // plus margin.
-    constexpr double k_tol = 1e-4;
-    ASSERT_EQ(std::size(k_sharma), 34u);
+    constexpr double kTol = 1e-4;
+    ASSERT_EQ(std::size(kSharma), 34u);
     double worst = 0.0;
     int i = 0;
-    for (const SharmaPair& p : k_sharma) {
+    for (const SharmaPair& p : kSharma) {
         ++i;
         const Eigen::Vector3d lab1(p.l1, p.a1, p.b1), lab2(p.l2, p.a2, p.b2);
         const double de = ciede2000(lab1, lab2);
         worst = std::max(worst, std::abs(de - p.de00));
-        EXPECT_NEAR(de, p.de00, k_tol) << "pair " << i << ": " << lab1.transpose() << " vs "
+        EXPECT_NEAR(de, p.de00, kTol) << "pair " << i << ": " << lab1.transpose() << " vs "
                                        << lab2.transpose();
         EXPECT_NEAR(ciede2000(lab2, lab1), de, 1e-12) << "pair " << i << " not symmetric";
     }

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "support/temp_dir.h"
 #include "color/ciede2000.h"
 #include "color/cielab.h"
 #include "color/color_matcher.h"
@@ -23,7 +24,7 @@
 namespace skinspace {
 namespace {
 
-const char* const k_all_illuminants[] = {"D65", "D50", "A", "FL2", "FL7", "FL11",
+const char* const kAllIlluminants[] = {"D65", "D50", "A", "FL2", "FL7", "FL11",
                                          "LED-B1", "LED-B2", "LED-B3", "LED-B4", "LED-B5", "LED-V1"};
 
 // An irregular grid like the HySpex camera's (~3.57 nm steps, centres rounded to integer nm),
@@ -52,60 +53,60 @@ void print_white(const char* what, const Eigen::Vector3d& w) {
 
 TEST(ColorMatcher, D65TwoDegreeWhiteOn5nmGridMatchesCie) {
     // CIE 15:2004 Table T.3 / ASTM E308: D65, 2-degree: (95.047, 100, 108.883).
-    constexpr double k_tol = 1e-4;
+    constexpr double kTol = 1e-4;
     const ColorMatcher m(uniform_grid_nm(380, 780, 5), "D65", "2");
     print_white("D65/2deg 5nm grid", m.white_xyz());
-    EXPECT_NEAR(m.white_xyz().x(), 0.95047, k_tol);
+    EXPECT_NEAR(m.white_xyz().x(), 0.95047, kTol);
     EXPECT_NEAR(m.white_xyz().y(), 1.00000, 1e-15);
-    EXPECT_NEAR(m.white_xyz().z(), 1.08883, k_tol);
+    EXPECT_NEAR(m.white_xyz().z(), 1.08883, kTol);
 }
 
 TEST(ColorMatcher, D65TwoDegreeWhiteOn1nmGridMatchesCie) {
-    constexpr double k_tol = 5e-4;
+    constexpr double kTol = 5e-4;
     for (IntegrationRule rule : {IntegrationRule::cie_5nm, IntegrationRule::resample_1nm}) {
         const ColorMatcher m(uniform_grid_nm(380, 780, 1), load_illuminant("D65"),
                              load_observer("2"), rule);
         print_white(rule == IntegrationRule::cie_5nm ? "D65/2deg 1nm grid (cie_5nm rule)"
                                                      : "D65/2deg 1nm grid (resample_1nm rule)",
                     m.white_xyz());
-        EXPECT_NEAR(m.white_xyz().x(), 0.95047, k_tol);
-        EXPECT_NEAR(m.white_xyz().z(), 1.08883, k_tol);
+        EXPECT_NEAR(m.white_xyz().x(), 0.95047, kTol);
+        EXPECT_NEAR(m.white_xyz().z(), 1.08883, kTol);
     }
 }
 
 TEST(ColorMatcher, D65TenDegreeWhiteMatchesCie) {
     // CIE 15:2004 Table T.3: D65, 10-degree: (94.811, 100, 107.304).
-    constexpr double k_tol = 1e-3;
+    constexpr double kTol = 1e-3;
     const ColorMatcher m(uniform_grid_nm(380, 1000, 2), "D65", "10");
     print_white("D65/10deg", m.white_xyz());
-    EXPECT_NEAR(m.white_xyz().x(), 0.94811, k_tol);
-    EXPECT_NEAR(m.white_xyz().z(), 1.07304, k_tol);
+    EXPECT_NEAR(m.white_xyz().x(), 0.94811, kTol);
+    EXPECT_NEAR(m.white_xyz().z(), 1.07304, kTol);
 }
 
 TEST(ColorMatcher, IlluminantATwoDegreeWhiteMatchesCie) {
     // CIE 15:2004 Table T.3: A, 2-degree: (109.850, 100, 35.585).
-    constexpr double k_tol = 1e-3;
+    constexpr double kTol = 1e-3;
     const ColorMatcher m(uniform_grid_nm(380, 1000, 2), "A", "2");
     print_white("A/2deg", m.white_xyz());
-    EXPECT_NEAR(m.white_xyz().x(), 1.09850, k_tol);
-    EXPECT_NEAR(m.white_xyz().z(), 0.35585, k_tol);
+    EXPECT_NEAR(m.white_xyz().x(), 1.09850, kTol);
+    EXPECT_NEAR(m.white_xyz().z(), 0.35585, kTol);
 }
 
 TEST(ColorMatcher, SrgbWhiteConstantMatchesTables) {
     // srgb.h hard-codes the realised D65/2-degree white; it must be what the tables give.
-    constexpr double k_tol = 1e-12;
+    constexpr double kTol = 1e-12;
     const ColorMatcher m(uniform_grid_nm(380, 1000, 2), "D65", "2");
-    for (int i = 0; i < 3; ++i) EXPECT_NEAR(m.white_xyz()[i], srgb_white_xyz()[i], k_tol) << i;
+    for (int i = 0; i < 3; ++i) EXPECT_NEAR(m.white_xyz()[i], srgb_white_xyz()[i], kTol) << i;
 }
 
 TEST(ColorMatcher, PerfectReflectorIsWhiteOnEveryGridObserverIlluminant) {
-    constexpr double k_y_tol = 1e-14;
-    constexpr double k_lab_tol = 1e-9;
-    constexpr double k_white_tol = 1e-12;  // same white whatever the grid
-    constexpr double k_rgb_tol = 1e-4;
+    constexpr double kYTol = 1e-14;
+    constexpr double kLabTol = 1e-9;
+    constexpr double kWhiteTol = 1e-12;  // same white whatever the grid
+    constexpr double kRgbTol = 1e-4;
     for (const char* obs_name : {"2", "10"}) {
         const Observer obs = load_observer(obs_name);
-        for (const char* ill_name : k_all_illuminants) {
+        for (const char* ill_name : kAllIlluminants) {
             const Illuminant ill = load_illuminant(ill_name);
             Eigen::Vector3d first_white = Eigen::Vector3d::Zero();
             for (const std::vector<double>& g : test_grids()) {
@@ -113,17 +114,17 @@ TEST(ColorMatcher, PerfectReflectorIsWhiteOnEveryGridObserverIlluminant) {
                 const Eigen::Vector3d xyz = m.xyz(std::vector<double>(g.size(), 1.0));
                 const Eigen::Vector3d lab = xyz_to_lab(xyz, m.white_xyz());
                 SCOPED_TRACE(std::string(ill_name) + "/" + obs_name + " on " + describe(g));
-                EXPECT_NEAR(xyz.y(), 1.0, k_y_tol);
-                EXPECT_NEAR(lab.x(), 100.0, k_lab_tol);
-                EXPECT_NEAR(lab.y(), 0.0, k_lab_tol);
-                EXPECT_NEAR(lab.z(), 0.0, k_lab_tol);
+                EXPECT_NEAR(xyz.y(), 1.0, kYTol);
+                EXPECT_NEAR(lab.x(), 100.0, kLabTol);
+                EXPECT_NEAR(lab.y(), 0.0, kLabTol);
+                EXPECT_NEAR(lab.z(), 0.0, kLabTol);
                 if (first_white.isZero()) first_white = m.white_xyz();
-                EXPECT_NEAR((m.white_xyz() - first_white).cwiseAbs().maxCoeff(), 0.0, k_white_tol);
+                EXPECT_NEAR((m.white_xyz() - first_white).cwiseAbs().maxCoeff(), 0.0, kWhiteTol);
                 if (std::string(ill_name) == "D65" && std::string(obs_name) == "2") {
                     const Eigen::Vector3d rgb = xyz_to_linear_srgb(xyz);
-                    EXPECT_NEAR(rgb.x(), 1.0, k_rgb_tol);
-                    EXPECT_NEAR(rgb.y(), 1.0, k_rgb_tol);
-                    EXPECT_NEAR(rgb.z(), 1.0, k_rgb_tol);
+                    EXPECT_NEAR(rgb.x(), 1.0, kRgbTol);
+                    EXPECT_NEAR(rgb.y(), 1.0, kRgbTol);
+                    EXPECT_NEAR(rgb.z(), 1.0, kRgbTol);
                 }
             }
         }
@@ -132,7 +133,7 @@ TEST(ColorMatcher, PerfectReflectorIsWhiteOnEveryGridObserverIlluminant) {
 
 TEST(ColorMatcher, FiveNmGridGivesTheDirectCieSum) {
     // On the 5 nm grid the rule is exactly XYZ = sum R S cmf / sum S ybar at the table points.
-    constexpr double k_tol = 1e-14;
+    constexpr double kTol = 1e-14;
     const std::vector<double> g = uniform_grid_nm(380, 780, 5);
     const Illuminant ill = load_illuminant("D65");
     const Observer obs = load_observer("2");
@@ -145,13 +146,13 @@ TEST(ColorMatcher, FiveNmGridGivesTheDirectCieSum) {
         norm += ill.relative_power[i] * obs.at(g[i]).y();
     }
     const Eigen::Vector3d xyz = ColorMatcher(g, ill, obs).xyz(r);
-    for (int k = 0; k < 3; ++k) EXPECT_NEAR(xyz[k], sum[k] / norm, k_tol) << k;
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(xyz[k], sum[k] / norm, kTol) << k;
 }
 
 TEST(ColorMatcher, FinerGridSampledFromSameSpectrumAgrees) {
     // A 1 nm or 2.5 nm grid holds the 5 nm points, so the same underlying spectrum gives the
     // same XYZ as on the 5 nm grid.
-    constexpr double k_tol = 1e-13;
+    constexpr double kTol = 1e-13;
     auto spectrum = [](double nm) { return 0.25 + 0.2 * std::cos(nm / 23.0); };
     auto xyz_on = [&](const std::vector<double>& g) {
         std::vector<double> r;
@@ -161,7 +162,7 @@ TEST(ColorMatcher, FinerGridSampledFromSameSpectrumAgrees) {
     const Eigen::Vector3d ref = xyz_on(uniform_grid_nm(380, 780, 5));
     for (double step : {1.0, 2.5}) {
         const Eigen::Vector3d xyz = xyz_on(uniform_grid_nm(380, 780, step));
-        EXPECT_NEAR((xyz - ref).cwiseAbs().maxCoeff(), 0.0, k_tol) << "step " << step;
+        EXPECT_NEAR((xyz - ref).cwiseAbs().maxCoeff(), 0.0, kTol) << "step " << step;
     }
 }
 
@@ -182,8 +183,8 @@ TEST(ColorMatcher, PartialGridReportsHeldEnds) {
 }
 
 TEST(ColorMatcher, BatchEqualsSingleAndFloatIsClose) {
-    constexpr double k_double_tol = 1e-15;
-    constexpr double k_float_tol = 1e-6;
+    constexpr double kDoubleTol = 1e-15;
+    constexpr double kFloatTol = 1e-6;
     const std::vector<double> g = uniform_grid_nm(380, 1000, 2);
     const ColorMatcher m(g, "D65", "2");
     std::mt19937 rng(12345);
@@ -195,9 +196,9 @@ TEST(ColorMatcher, BatchEqualsSingleAndFloatIsClose) {
     for (Eigen::Index s = 0; s < spectra.rows(); ++s) {
         const Eigen::VectorXd row = spectra.row(s).transpose();
         const Eigen::Vector3d single = m.xyz(row.data(), size_t(row.size()));
-        EXPECT_NEAR((batch.row(s).transpose() - single).cwiseAbs().maxCoeff(), 0.0, k_double_tol);
+        EXPECT_NEAR((batch.row(s).transpose() - single).cwiseAbs().maxCoeff(), 0.0, kDoubleTol);
         EXPECT_NEAR((batch_f.row(s).cast<double>().transpose() - single).cwiseAbs().maxCoeff(), 0.0,
-                    k_float_tol);
+                    kFloatTol);
     }
 }
 
@@ -214,9 +215,9 @@ TEST(ColorMatcher, BatchOfGreySpectraHasTheirReflectanceAsY) {
 TEST(ColorMatcher, RulesAgreeOnMeasuredSkinSpectra) {
     // The 5 nm rule vs 1 nm resampling on real skin spectra: the difference is the price of the
     // CIE-exact white; it must stay far below a just-noticeable difference.
-    const std::string path = root_dir() + "/../shared/data/measured/iset_hyspex_faces_cheek.csv";
+    const std::string path = testing::root() + "/../shared/data/measured/iset_hyspex_faces_cheek.csv";
     if (!std::filesystem::exists(path)) GTEST_SKIP() << "measured spectra not found: " << path;
-    constexpr double k_max_de00 = 0.1;
+    constexpr double kMaxDe00 = 0.1;
     const MeasuredSpectra spectra = read_spectra_csv(path);
     const ColorMatcher a(spectra.wavelength_nm, load_illuminant("D65"), load_observer("2"),
                          IntegrationRule::cie_5nm);
@@ -229,7 +230,7 @@ TEST(ColorMatcher, RulesAgreeOnMeasuredSkinSpectra) {
                                           xyz_to_lab(xb.row(s).transpose(), b.white_xyz())));
     std::printf("[ figure   ] HySpex skin: max dE00(cie_5nm, resample_1nm) = %.4f over %zu spectra\n",
                 worst, spectra.size());
-    EXPECT_LT(worst, k_max_de00);
+    EXPECT_LT(worst, kMaxDe00);
 }
 
 TEST(ColorMatcher, RejectsBadGridsAndSizes) {

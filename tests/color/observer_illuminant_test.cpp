@@ -11,7 +11,7 @@
 namespace skinspace {
 namespace {
 
-const char* const k_all_illuminants[] = {"D65", "D50", "A", "FL2", "FL7", "FL11",
+const char* const kAllIlluminants[] = {"D65", "D50", "A", "FL2", "FL7", "FL11",
                                          "LED-B1", "LED-B2", "LED-B3", "LED-B4", "LED-B5", "LED-V1"};
 
 TEST(Observer, LoadsBothStandardObserversByKeyAndAlias) {
@@ -37,7 +37,7 @@ TEST(Observer, EqualEnergyWhiteIsAtOneThird) {
     // Equal-energy illuminant E has chromaticity (1/3, 1/3) by construction of the CIE
     // observers: the three CMF sums over 360-830 nm agree to a few 1e-4 (measured: the 1 nm
     // 2-degree table's zbar sum is 3.3e-4 above its ybar sum).
-    constexpr double k_tol = 5e-4;
+    constexpr double kTol = 5e-4;
     for (const char* name : {"2", "10"}) {
         const Observer obs = load_observer(name);
         double sx = 0, sy = 0, sz = 0;
@@ -46,8 +46,8 @@ TEST(Observer, EqualEnergyWhiteIsAtOneThird) {
             sy += obs.ybar[i];
             sz += obs.zbar[i];
         }
-        EXPECT_NEAR(sx / sy, 1.0, k_tol) << "observer " << name;
-        EXPECT_NEAR(sz / sy, 1.0, k_tol) << "observer " << name;
+        EXPECT_NEAR(sx / sy, 1.0, kTol) << "observer " << name;
+        EXPECT_NEAR(sz / sy, 1.0, kTol) << "observer " << name;
     }
 }
 
@@ -72,7 +72,7 @@ TEST(Observer, UnknownNameListsValidNames) {
 }
 
 TEST(Illuminant, AllTwelveLoadByNameOn5nmGrid) {
-    for (const char* name : k_all_illuminants) {
+    for (const char* name : kAllIlluminants) {
         const Illuminant ill = load_illuminant(name);
         EXPECT_EQ(ill.name, name);
         ASSERT_EQ(ill.wavelength_nm.size(), 81u) << name;
@@ -105,7 +105,7 @@ TEST(Illuminant, UnknownNameListsValidNames) {
     } catch (const std::invalid_argument& e) {
         const std::string what = e.what();
         EXPECT_NE(what.find("'D75'"), std::string::npos) << what;
-        for (const char* name : k_all_illuminants)
+        for (const char* name : kAllIlluminants)
             EXPECT_NE(what.find(name), std::string::npos) << name << " missing in: " << what;
     }
 }

@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "support/temp_dir.h"
 #include "color/spectra_color.h"
 #include "color/spectra_csv.h"
 #include "core/paths.h"
@@ -113,13 +114,13 @@ TEST_F(SpectraCsv, ReaderErrorsCarryFileLineColumn) {
 
 TEST_F(SpectraCsv, ComputeColorsOfGreyCard) {
     // A flat 18 % reflector: XYZ = 0.18 * white, L* = 49.4961, linear sRGB = 0.18 under D65.
-    constexpr double k_tol = 1e-9;
+    constexpr double kTol = 1e-9;
     const std::string path = write("grey.csv", "wavelength_nm,grey\n400,0.18\n700,0.18\n");
     const SpectraColors c = compute_spectra_colors(path, "D65", "2");
     ASSERT_EQ(c.spectra.size(), 1u);
-    EXPECT_NEAR(c.spectra[0].xyz.y(), 0.18, k_tol);
+    EXPECT_NEAR(c.spectra[0].xyz.y(), 0.18, kTol);
     EXPECT_NEAR(c.spectra[0].lab.x(), 49.4961076, 1e-6);
-    EXPECT_NEAR(c.spectra[0].lab.y(), 0.0, k_tol);
+    EXPECT_NEAR(c.spectra[0].lab.y(), 0.0, kTol);
     for (int i = 0; i < 3; ++i) EXPECT_NEAR(c.spectra[0].linear_srgb[i], 0.18, 1e-6) << i;
     const std::string csv = format_spectra_colors_csv(c);
     EXPECT_EQ(csv.substr(0, csv.find('\n')), "spectrum,X,Y,Z,L,a,b,r_lin,g_lin,b_lin");
@@ -129,7 +130,7 @@ TEST_F(SpectraCsv, ComputeColorsOfGreyCard) {
 }
 
 TEST(SpectraCsvMeasured, ExampleFilesGivePlausibleSkinColours) {
-    const std::string dir = root_dir() + "/../shared/data/measured";
+    const std::string dir = testing::root() + "/../shared/data/measured";
     if (!fs::exists(dir)) GTEST_SKIP() << "measured spectra not found: " << dir;
     for (const char* file : {"iset_hyspex_faces_cheek.csv", "iset_vrhel_skin.csv"}) {
         const SpectraColors c = compute_spectra_colors(dir + "/" + file);

@@ -21,9 +21,9 @@ namespace {
 // Each comparison within 4 combined standard errors (two-sided probability 6e-5 each, 3e-3
 // for any of 42), and the chi^2 of all of them below its 0.999 quantile and above its 0.001
 // quantile (too small would mean overestimated errors).
-constexpr double k_sigma = 4.0;
-constexpr double k_chi2_p_low = 0.001, k_chi2_p_high = 0.999;
-constexpr uint64_t k_walks = 8'000;
+constexpr double kSigma = 4.0;
+constexpr double kChi2PLow = 0.001, kChi2PHigh = 0.999;
+constexpr uint64_t kWalks = 8'000;
 
 struct Scattering {
     double mu_s, g;
@@ -32,8 +32,8 @@ struct Tone {
     double mu_a_epi, mu_a_derm, thickness_cm;
 };
 
-const Scattering k_scattering[] = {{100, 0.75}, {220, 0.84}, {400, 0.9}};
-const Tone k_tones[] = {
+const Scattering kScattering[] = {{100, 0.75}, {220, 0.84}, {400, 0.9}};
+const Tone kTones[] = {
     {0.5, 0.3, 50e-4},  {5, 1, 100e-4},   {30, 2, 150e-4}, {300, 5, 60e-4},
     {100, 20, 10e-4},   {2, 50, 250e-4},  {10, 300, 350e-4},
 };
@@ -49,13 +49,13 @@ TEST(WhiteVsAnalog, AgreeForSkinLikeTonesBothExits) {
     double chi2 = 0;
     int comparisons = 0;
     uint64_t stream = 1000;
-    for (const Scattering& sc : k_scattering) {
+    for (const Scattering& sc : kScattering) {
         for (Boundary boundary : {Boundary::IndexMatched, Boundary::Fresnel}) {
             Medium m;
             m.mu_s_per_cm = sc.mu_s;
             m.g = sc.g;
             m.boundary = boundary;
-            for (const Tone& tone : k_tones) {
+            for (const Tone& tone : kTones) {
                 // The tone's thickness sits inside a list of several, as in the bake.
                 std::vector<double> t = {10e-4, tone.thickness_cm, 200e-4, 350e-4};
                 std::sort(t.begin(), t.end());
@@ -65,15 +65,15 @@ TEST(WhiteVsAnalog, AgreeForSkinLikeTonesBothExits) {
                 const double mu_a_min = std::min(tone.mu_a_epi, tone.mu_a_derm) *
                                         (comparisons % 2 == 0 ? 1.0 : 0.5);
                 const Estimate a = simulate_analog(m, tone.thickness_cm, tone.mu_a_epi,
-                                                   tone.mu_a_derm, k_walks, 7, stream++);
-                const WhiteWalks ww = trace_white(m, t, mu_a_min, k_walks, 7, stream++);
+                                                   tone.mu_a_derm, kWalks, 7, stream++);
+                const WhiteWalks ww = trace_white(m, t, mu_a_min, kWalks, 7, stream++);
                 const Estimate w = reweight_white(ww, k, tone.mu_a_epi, tone.mu_a_derm);
                 const double sigma = std::hypot(a.R_stderr, w.R_stderr);
                 ASSERT_GT(sigma, 0.0);
                 const double z = (w.R - a.R) / sigma;
                 chi2 += z * z;
                 ++comparisons;
-                EXPECT_LT(std::abs(z), k_sigma)
+                EXPECT_LT(std::abs(z), kSigma)
                     << "mu_s " << sc.mu_s << " g " << sc.g << " fresnel "
                     << (boundary == Boundary::Fresnel) << " mu_a_epi " << tone.mu_a_epi
                     << " mu_a_derm " << tone.mu_a_derm << " t " << tone.thickness_cm
@@ -86,7 +86,7 @@ TEST(WhiteVsAnalog, AgreeForSkinLikeTonesBothExits) {
     }
     const double lo = chi2_quantile(comparisons, -3.090232), hi = chi2_quantile(comparisons, 3.090232);
     std::printf("  white vs analog: chi2 = %.2f over %d comparisons (accept [%.1f, %.1f], p %g-%g)\n",
-                chi2, comparisons, lo, hi, k_chi2_p_low, k_chi2_p_high);
+                chi2, comparisons, lo, hi, kChi2PLow, kChi2PHigh);
     EXPECT_GE(comparisons, 40);
     EXPECT_LT(chi2, hi);
     EXPECT_GT(chi2, lo);

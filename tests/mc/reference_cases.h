@@ -18,8 +18,8 @@
 
 namespace skinspace::mc::reference {
 
-// The references' own accuracy, added linearly to k_sigma standard errors.
-constexpr double k_reference_accuracy = 2e-4;
+// The references' own accuracy, added linearly to kSigma standard errors.
+constexpr double kReferenceAccuracy = 2e-4;
 
 struct Case {
     const char* name;
@@ -57,11 +57,11 @@ inline std::vector<Case> cases() {
     };
 }
 
-inline void expect_matches(const Case& c, const Estimate& e, const char* estimator, double k_sigma) {
-    EXPECT_NEAR(e.R, c.R, k_sigma * e.R_stderr + k_reference_accuracy)
+inline void expect_matches(const Case& c, const Estimate& e, const char* estimator, double kSigma) {
+    EXPECT_NEAR(e.R, c.R, kSigma * e.R_stderr + kReferenceAccuracy)
         << c.name << " " << estimator << ": R = " << e.R << " +- " << e.R_stderr;
     if (c.T >= 0) {
-        EXPECT_NEAR(e.T, c.T, k_sigma * e.T_stderr + k_reference_accuracy)
+        EXPECT_NEAR(e.T, c.T, kSigma * e.T_stderr + kReferenceAccuracy)
             << c.name << " " << estimator << ": T = " << e.T << " +- " << e.T_stderr;
     }
     EXPECT_EQ(e.walks_capped, 0u) << c.name;
@@ -70,20 +70,20 @@ inline void expect_matches(const Case& c, const Estimate& e, const char* estimat
     std::printf("\n");
 }
 
-inline void check_analog(uint64_t walks, double k_sigma, uint64_t first_stream) {
+inline void check_analog(uint64_t walks, double kSigma, uint64_t first_stream) {
     uint64_t stream = first_stream;
     for (const Case& c : cases())
         expect_matches(c, simulate_analog(c.medium, c.epi_thickness_cm, c.mu_a_epi, c.mu_a_derm, walks, 1, stream++),
-                       "analog", k_sigma);
+                       "analog", kSigma);
 }
 
-inline void check_white(uint64_t walks, double k_sigma, uint64_t first_stream) {
+inline void check_white(uint64_t walks, double kSigma, uint64_t first_stream) {
     uint64_t stream = first_stream;
     for (const Case& c : cases()) {
         // Thickness list around the case's thickness exercises the multi-thickness tally.
         const std::vector<double> t = {0.0, c.epi_thickness_cm, c.epi_thickness_cm + 0.003};
         const WhiteWalks w = trace_white(c.medium, t, std::min(c.mu_a_epi, c.mu_a_derm), walks, 1, stream++);
-        expect_matches(c, reweight_white(w, 1, c.mu_a_epi, c.mu_a_derm), "white", k_sigma);
+        expect_matches(c, reweight_white(w, 1, c.mu_a_epi, c.mu_a_derm), "white", kSigma);
     }
 }
 

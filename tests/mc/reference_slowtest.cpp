@@ -6,11 +6,11 @@
 namespace skinspace::mc::reference {
 namespace {
 
-constexpr double k_sigma = 3.0;
-constexpr uint64_t k_walks = 1'000'000;
+constexpr double kSigma = 3.0;
+constexpr uint64_t kWalks = 1'000'000;
 
-TEST(ReferenceSlow, Analog) { check_analog(k_walks, k_sigma, 300); }
-TEST(ReferenceSlow, White) { check_white(k_walks, k_sigma, 400); }
+TEST(ReferenceSlow, Analog) { check_analog(kWalks, kSigma, 300); }
+TEST(ReferenceSlow, White) { check_white(kWalks, kSigma, 400); }
 
 }  // namespace
 }  // namespace skinspace::mc::reference

@@ -6,11 +6,11 @@
 namespace skinspace::mc::reference {
 namespace {
 
-constexpr double k_sigma = 4.0;
-constexpr uint64_t k_walks = 20'000;
+constexpr double kSigma = 4.0;
+constexpr uint64_t kWalks = 20'000;
 
-TEST(ReferenceFast, Analog) { check_analog(k_walks, k_sigma, 100); }
-TEST(ReferenceFast, White) { check_white(k_walks, k_sigma, 200); }
+TEST(ReferenceFast, Analog) { check_analog(kWalks, kSigma, 100); }
+TEST(ReferenceFast, White) { check_white(kWalks, kSigma, 200); }
 
 }  // namespace
 }  // namespace skinspace::mc::reference

@@ -14,7 +14,7 @@ namespace {
 
 // Statistical checks pass within this many standard errors: a 5-sigma two-sided excursion has
 // probability 6e-7 per check, so with fixed seeds a failure means a wrong law, not bad luck.
-constexpr double k_sigma = 5.0;
+constexpr double kSigma = 5.0;
 
 TEST(Rng, StreamsAndBatchesDiffer) {
     std::set<uint64_t> first;
@@ -35,7 +35,7 @@ TEST(Rng, UniformMeanAndRange) {
         sum += u;
     }
     const double stderr_mean = std::sqrt(1.0 / 12.0 / n);
-    EXPECT_NEAR(sum / n, 0.5, k_sigma * stderr_mean);
+    EXPECT_NEAR(sum / n, 0.5, kSigma * stderr_mean);
 }
 
 TEST(HenyeyGreenstein, MeanCosineEqualsG) {
@@ -52,7 +52,7 @@ TEST(HenyeyGreenstein, MeanCosineEqualsG) {
         }
         const double mean = sum / n;
         const double stderr_mean = std::sqrt((sum_sqr / n - mean * mean) / n);
-        EXPECT_NEAR(mean, g, k_sigma * stderr_mean) << "g = " << g;
+        EXPECT_NEAR(mean, g, kSigma * stderr_mean) << "g = " << g;
     }
 }
 
@@ -70,7 +70,7 @@ TEST(HenyeyGreenstein, SecondMomentMatchesPhaseFunction) {
         }
         const double m2 = s2 / n;
         const double stderr_m2 = std::sqrt((s4 / n - m2 * m2) / n);
-        EXPECT_NEAR(m2, (1.0 + 2.0 * g * g) / 3.0, k_sigma * stderr_m2) << "g = " << g;
+        EXPECT_NEAR(m2, (1.0 + 2.0 * g * g) / 3.0, kSigma * stderr_m2) << "g = " << g;
     }
 }
 
@@ -78,7 +78,7 @@ TEST(HenyeyGreenstein, SecondMomentMatchesPhaseFunction) {
 // isotropic value is 1/(4 pi). Midpoint rule on a fine grid; the integrand is smooth for
 // |g| <= 0.9 so 2e5 intervals give ~1e-9 accuracy.
 TEST(HenyeyGreenstein, PhaseFunctionNormalised) {
-    EXPECT_DOUBLE_EQ(hg_phase(0.0, 0.3), 1.0 / (4.0 * k_pi));
+    EXPECT_DOUBLE_EQ(hg_phase(0.0, 0.3), 1.0 / (4.0 * kPi));
     for (double g : {-0.6, 0.0, 0.5, 0.9}) {
         const int n = 200'000;
         double integral = 0, mean_cos = 0;
@@ -87,8 +87,8 @@ TEST(HenyeyGreenstein, PhaseFunctionNormalised) {
             integral += hg_phase(g, mu) * 2.0 / n;
             mean_cos += mu * hg_phase(g, mu) * 2.0 / n;
         }
-        EXPECT_NEAR(2.0 * k_pi * integral, 1.0, 1e-6) << "g = " << g;
-        EXPECT_NEAR(2.0 * k_pi * mean_cos, g, 1e-6) << "g = " << g;
+        EXPECT_NEAR(2.0 * kPi * integral, 1.0, 1e-6) << "g = " << g;
+        EXPECT_NEAR(2.0 * kPi * mean_cos, g, 1e-6) << "g = " << g;
     }
 }
 
@@ -101,7 +101,7 @@ TEST(HenyeyGreenstein, SamplerInvertsCdf) {
         double cdf = 0;
         for (int i = 0; i < n; ++i) {
             const double mu = -1.0 + (i + 0.5) * (c + 1.0) / n;
-            cdf += 2.0 * k_pi * hg_phase(g, mu) * (c + 1.0) / n;
+            cdf += 2.0 * kPi * hg_phase(g, mu) * (c + 1.0) / n;
         }
         EXPECT_NEAR(cdf, u, 1e-6) << "u = " << u;
     }
@@ -122,7 +122,7 @@ TEST(Azimuth, CosPiMatchesStdCos) {
     double max_error = 0;
     for (int i = 0; i <= 100'000; ++i) {
         const double u = i / 100'000.0;
-        max_error = std::max(max_error, std::abs(cos_pi(u) - std::cos(k_pi * u)));
+        max_error = std::max(max_error, std::abs(cos_pi(u) - std::cos(kPi * u)));
     }
     EXPECT_LT(max_error, 1e-15);
 }
@@ -132,7 +132,7 @@ TEST(Rotation, KeepsUnitLengthAndAngle) {
     for (int i = 0; i < 1000; ++i) {
         const Direction d = sample_cosine_inward(rng.uniform(), rng.uniform());
         const double c = 2.0 * rng.uniform() - 1.0;
-        const double phi = 2.0 * k_pi * rng.uniform();
+        const double phi = 2.0 * kPi * rng.uniform();
         const Direction e = rotate_direction(d, c, phi);
         EXPECT_NEAR(e.x * e.x + e.y * e.y + e.z * e.z, 1.0, 1e-12);
         EXPECT_NEAR(d.x * e.x + d.y * e.y + d.z * e.z, c, 1e-12);
@@ -154,7 +154,7 @@ TEST(CosineLaunch, MeanCosineIsTwoThirds) {
         sum_sqr += z * z;
     }
     const double mean = sum / n;
-    EXPECT_NEAR(mean, 2.0 / 3.0, k_sigma * std::sqrt((sum_sqr / n - mean * mean) / n));
+    EXPECT_NEAR(mean, 2.0 / 3.0, kSigma * std::sqrt((sum_sqr / n - mean * mean) / n));
     EXPECT_NEAR(sum_sqr / n, 0.5, 0.01);
 }
 

@@ -28,12 +28,12 @@ using namespace skinspace;
 using skinspace::testing::IndependentColorimetry;
 using nlohmann::json;
 
-constexpr double k_lab_tol = 1e-9;       // same double arithmetic in another order
-constexpr double k_node_de_tol = 2e-3;   // node colours: stored float Lab vs the float forward batch
-constexpr double k_spectral_tol = 1e-6;  // metrics from float node spectra, summed in another order
-constexpr double k_recovered_tol = 1e-9; // double forward spectrum from the JSON's parameters
-constexpr double k_index_tol = 1e-6;     // metamerism index, double colorimetry both sides
-constexpr double k_pair_tol = 2e-3;      // table pairs: node XYZ with float weights in the report
+constexpr double kLabTol = 1e-9;       // same double arithmetic in another order
+constexpr double kNodeDeTol = 2e-3;   // node colours: stored float Lab vs the float forward batch
+constexpr double kSpectralTol = 1e-6;  // metrics from float node spectra, summed in another order
+constexpr double kRecoveredTol = 1e-9; // double forward spectrum from the JSON's parameters
+constexpr double kIndexTol = 1e-6;     // metamerism index, double colorimetry both sides
+constexpr double kPairTol = 2e-3;      // table pairs: node XYZ with float weights in the report
 
 struct Own {
     double rms, gfc, angle;
@@ -82,11 +82,11 @@ TEST_F(ReportCase, GamutLabNearestAndCoverageMatchBruteForce) {
     for (size_t k = 0; k < m_case.spectra.size(); ++k) {
         const auto& sp = m_case.spectra[k];
         const Eigen::Vector3d lab = IndependentColorimetry::lab(m_color->xyz(sp.wl, sp.r, "D65"), white);
-        for (int c = 0; c < 3; ++c) EXPECT_NEAR(s["lab"][k][c].get<double>(), lab[c], k_lab_tol) << sp.name;
+        for (int c = 0; c < 3; ++c) EXPECT_NEAR(s["lab"][k][c].get<double>(), lab[c], kLabTol) << sp.name;
         double best = INFINITY;
         for (size_t n = 0; n < t.nodes(); ++n)
             best = std::min(best, ciede2000(lab, Eigen::Vector3d(t.lab[3 * n], t.lab[3 * n + 1], t.lab[3 * n + 2])));
-        EXPECT_NEAR(s["nearest_de00"][k].get<double>(), best, k_node_de_tol) << sp.name;
+        EXPECT_NEAR(s["nearest_de00"][k].get<double>(), best, kNodeDeTol) << sp.name;
         near += best <= 1.0;
     }
     EXPECT_NEAR(s["coverage_near"].get<double>(), double(near) / 3.0, 1e-12);
@@ -101,7 +101,7 @@ TEST_F(ReportCase, GamutLabNearestAndCoverageMatchBruteForce) {
     // out, where the shortlist is only an upper bound (gamut_report.h).
     const json g2 = gamut_report(m_table, m_sets);
     for (size_t k = 0; k < 2; ++k)
-        EXPECT_LE(g2["sets"][0]["nearest_de00"][k].get<double>(), s["nearest_de00"][k].get<double>() + k_node_de_tol);
+        EXPECT_LE(g2["sets"][0]["nearest_de00"][k].get<double>(), s["nearest_de00"][k].get<double>() + kNodeDeTol);
     EXPECT_GT(g2["sets"][0]["nearest_de00"][2].get<double>(), 10.0);
 }
 
@@ -130,8 +130,8 @@ TEST_F(ReportCase, SimilarityClosestAndRecoveredMetricsMatchOwnComputation) {
         const std::vector<double> closest(f.begin(), f.end());
         for (const char* range : {"vis", "full"}) {
             const Own o = own_metrics(sp, twl, closest, 380, std::string(range) == "vis" ? 780 : 1000);
-            EXPECT_NEAR(s["closest"][range]["rms"][k].get<double>(), o.rms, k_spectral_tol) << sp.name << " " << range;
-            EXPECT_NEAR(s["closest"][range]["gfc"][k].get<double>(), o.gfc, k_spectral_tol) << sp.name << " " << range;
+            EXPECT_NEAR(s["closest"][range]["rms"][k].get<double>(), o.rms, kSpectralTol) << sp.name << " " << range;
+            EXPECT_NEAR(s["closest"][range]["gfc"][k].get<double>(), o.gfc, kSpectralTol) << sp.name << " " << range;
             EXPECT_NEAR(s["closest"][range]["angle_deg"][k].get<double>(), o.angle, 1e-3) << sp.name << " " << range;
         }
         // Recovered = o * R(p) with the JSON's p and o.
@@ -142,8 +142,8 @@ TEST_F(ReportCase, SimilarityClosestAndRecoveredMetricsMatchOwnComputation) {
         for (double& v : rec) v *= s["recovered"]["occlusion"][k].get<double>();
         for (const char* range : {"vis", "full"}) {
             const Own o = own_metrics(sp, twl, rec, 380, std::string(range) == "vis" ? 780 : 1000);
-            EXPECT_NEAR(s["recovered"][range]["rms"][k].get<double>(), o.rms, k_recovered_tol) << sp.name;
-            EXPECT_NEAR(s["recovered"][range]["gfc"][k].get<double>(), o.gfc, k_recovered_tol) << sp.name;
+            EXPECT_NEAR(s["recovered"][range]["rms"][k].get<double>(), o.rms, kRecoveredTol) << sp.name;
+            EXPECT_NEAR(s["recovered"][range]["gfc"][k].get<double>(), o.gfc, kRecoveredTol) << sp.name;
         }
     }
     // The node's own spectrum: found exactly, RMS at the float rounding of the written values.
@@ -175,8 +175,8 @@ TEST_F(ReportCase, MetamerismIndicesMatchOwnColorimetry) {
             const double plain = ciede2000(IndependentColorimetry::lab(m_t, w), IndependentColorimetry::lab(r_t, w));
             const double index =
                 ciede2000(IndependentColorimetry::lab(m_t, w), IndependentColorimetry::lab(corrected, w));
-            EXPECT_NEAR(s["de00"][ill][k].get<double>(), plain, k_index_tol) << sp.name << " " << ill;
-            EXPECT_NEAR(s["index"][ill][k].get<double>(), index, k_index_tol) << sp.name << " " << ill;
+            EXPECT_NEAR(s["de00"][ill][k].get<double>(), plain, kIndexTol) << sp.name << " " << ill;
+            EXPECT_NEAR(s["index"][ill][k].get<double>(), index, kIndexTol) << sp.name << " " << ill;
         }
     }
     // Table pairs: recompute the top pairs' indices from the node spectra.
@@ -194,7 +194,7 @@ TEST_F(ReportCase, MetamerismIndicesMatchOwnColorimetry) {
         const Eigen::Vector3d wr = m_color->white("D65");
         const Eigen::Vector3d a_ref = m_color->xyz(twl, spec[0], "D65"), b_ref = m_color->xyz(twl, spec[1], "D65");
         EXPECT_NEAR(top["de00_reference"].get<double>(),
-                    ciede2000(IndependentColorimetry::lab(a_ref, wr), IndependentColorimetry::lab(b_ref, wr)), k_pair_tol);
+                    ciede2000(IndependentColorimetry::lab(a_ref, wr), IndependentColorimetry::lab(b_ref, wr)), kPairTol);
         EXPECT_LE(top["de00_reference"].get<double>(), mo.match_de00);
         double max_index = 0;
         for (const std::string ill : {"A", "FL11", "LED-B3"}) {
@@ -204,10 +204,10 @@ TEST_F(ReportCase, MetamerismIndicesMatchOwnColorimetry) {
                                             b_t[2] * a_ref[2] / b_ref[2]);
             const double index =
                 ciede2000(IndependentColorimetry::lab(a_t, w), IndependentColorimetry::lab(corrected, w));
-            EXPECT_NEAR(top["index"][ill].get<double>(), index, k_pair_tol) << ill;
+            EXPECT_NEAR(top["index"][ill].get<double>(), index, kPairTol) << ill;
             max_index = std::max(max_index, index);
         }
-        EXPECT_NEAR(top["max_index"].get<double>(), max_index, k_pair_tol);
+        EXPECT_NEAR(top["max_index"].get<double>(), max_index, kPairTol);
     }
 }
 

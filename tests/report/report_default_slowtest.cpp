@@ -18,7 +18,7 @@ namespace {
 namespace fs = std::filesystem;
 
 TEST(ReportDefaultTable, ReportsForBothMeasuredSetsRenderInChromium) {
-    const std::string shared = skinspace::root_dir() + "/../shared/data/measured/";
+    const std::string shared = skinspace::testing::root() + "/../shared/data/measured/";
     const std::string vrhel = shared + "iset_vrhel_skin.csv", hyspex = shared + "iset_hyspex_faces_cheek.csv";
     if (!fs::exists(vrhel) || !fs::exists(hyspex)) GTEST_SKIP() << "measured spectra not found in " << shared;
     if (!fs::exists(skinspace::default_table_path())) GTEST_SKIP() << "no " << skinspace::default_table_path();

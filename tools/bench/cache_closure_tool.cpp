@@ -21,6 +21,7 @@
 #include "color/ciede2000.h"
 #include "color/cielab.h"
 #include "core/paths.h"
+#include "inverse/cache_store.h"
 #include "inverse/maps_csv.h"
 #include "inverse/rgb_cache.h"
 #include "table/table_io.h"

@@ -134,7 +134,7 @@ double quantile(std::vector<double> v, double q) {
 
 int main(int argc, char** argv) try {
     std::string path = default_table_path();
-    size_t n_typical = 2000, n_full = 500, k_thick = 24;
+    size_t n_typical = 2000, n_full = 500, kThick = 24;
     uint64_t walks = 0, seed = 0;
     for (int i = 1; i < argc; ++i) {
         std::string a = argv[i];
@@ -146,7 +146,7 @@ int main(int argc, char** argv) try {
         else if (a == "--full") n_full = std::stoul(next());
         else if (a == "--walks") walks = std::stoull(next());
         else if (a == "--seed") seed = std::stoull(next());
-        else if (a == "--thicknesses") k_thick = std::stoul(next());
+        else if (a == "--thicknesses") kThick = std::stoul(next());
         else if (!a.empty() && a[0] == '-') throw std::invalid_argument("unknown option " + a);
         else path = a;
     }
@@ -161,7 +161,7 @@ int main(int argc, char** argv) try {
                 (unsigned long long)t.provenance.walks_per_wavelength,
                 (unsigned long long)t.provenance.seed);
     std::printf("truth: white MC, %llu walks per wavelength, seed %llu, %zu thicknesses per set\n",
-                (unsigned long long)walks, (unsigned long long)seed, k_thick);
+                (unsigned long long)walks, (unsigned long long)seed, kThick);
 
     ForwardMap f_log(table, ColorInterpolation::log_xyz), f_lin(table, ColorInterpolation::xyz);
     ColorMatcher matcher(t.wavelengths_nm, "D65", "2");
@@ -172,15 +172,15 @@ int main(int argc, char** argv) try {
         full_hi[d] = g.axes[d].max;
     }
     // MODEL.md typical healthy skin, clipped to the table's ranges.
-    const ParamArray typ_lo = kTypicalSkinMin, typ_hi = kTypicalSkinMax;
+    ParamArray typ_lo = kTypicalSkinMin, typ_hi = kTypicalSkinMax;
     for (int d = 0; d < 5; ++d) {
         typ_lo[d] = std::max(typ_lo[d], full_lo[d]);
         typ_hi[d] = std::min(typ_hi[d], full_hi[d]);
     }
     std::mt19937_64 rng(seed);
     std::vector<ToneSet> sets;
-    if (n_typical) sets.push_back(draw("typical", n_typical, typ_lo, typ_hi, g, k_thick, rng));
-    if (n_full) sets.push_back(draw("full", n_full, full_lo, full_hi, g, k_thick, rng));
+    if (n_typical) sets.push_back(draw("typical", n_typical, typ_lo, typ_hi, g, kThick, rng));
+    if (n_full) sets.push_back(draw("full", n_full, full_lo, full_hi, g, kThick, rng));
 
     size_t W = t.wavelengths();
     bool all_pass = true;

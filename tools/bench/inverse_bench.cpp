@@ -17,6 +17,7 @@
 #include <random>
 
 #include "core/paths.h"
+#include "inverse/cache_store.h"
 #include "inverse/maps_csv.h"
 #include "inverse/rgb_cache.h"
 #include "table/table_io.h"

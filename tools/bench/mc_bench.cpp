@@ -26,7 +26,7 @@ struct Setting {
 
 // Absorption roughly of a light-to-medium tone (MODEL.md chromophores), with mu_a_min the
 // least absorbing tone of a table at that wavelength.
-const Setting k_settings[] = {{550, 1.0, 5.0, 2.0}, {1000, 0.3, 1.0, 0.3}};
+const Setting kSettings[] = {{550, 1.0, 5.0, 2.0}, {1000, 0.3, 1.0, 0.3}};
 
 Medium skin_medium(double wavelength_nm) {
     const double x = wavelength_nm / 500.0;
@@ -45,7 +45,7 @@ std::vector<double> bake_thicknesses() {
     return t;
 }
 
-constexpr uint64_t k_walks = 16 * k_walks_per_batch;
+constexpr uint64_t kWalks = 16 * kWalksPerBatch;
 
 // Process CPU seconds (all threads): a per-core rate that a loaded machine distorts less than
 // wall time does.
@@ -65,7 +65,7 @@ void report(benchmark::State& state, uint64_t events, uint64_t walks, int thread
 }
 
 void BM_white(benchmark::State& state) {
-    const Setting& s = k_settings[state.range(0)];
+    const Setting& s = kSettings[state.range(0)];
     const int threads = static_cast<int>(state.range(1));
     omp_set_num_threads(threads);
     const Medium m = skin_medium(s.wavelength_nm);
@@ -73,7 +73,7 @@ void BM_white(benchmark::State& state) {
     uint64_t events = 0, walks = 0, seed = 1;
     const double cpu0 = process_cpu_s();
     for (auto _ : state) {
-        const WhiteWalks w = trace_white(m, t, s.mu_a_min, k_walks, seed++, 0);
+        const WhiteWalks w = trace_white(m, t, s.mu_a_min, kWalks, seed++, 0);
         benchmark::DoNotOptimize(w.weight.data());
         events += w.scatter_events;
         walks += w.walks_launched;
@@ -83,14 +83,14 @@ void BM_white(benchmark::State& state) {
 }
 
 void BM_analog(benchmark::State& state) {
-    const Setting& s = k_settings[state.range(0)];
+    const Setting& s = kSettings[state.range(0)];
     const int threads = static_cast<int>(state.range(1));
     omp_set_num_threads(threads);
     const Medium m = skin_medium(s.wavelength_nm);
     uint64_t events = 0, walks = 0, seed = 1;
     const double cpu0 = process_cpu_s();
     for (auto _ : state) {
-        const Estimate e = simulate_analog(m, 100e-4, s.mu_a_epi, s.mu_a_derm, k_walks, seed++, 0);
+        const Estimate e = simulate_analog(m, 100e-4, s.mu_a_epi, s.mu_a_derm, kWalks, seed++, 0);
         benchmark::DoNotOptimize(e.R);
         events += e.scatter_events;
         walks += e.walks;

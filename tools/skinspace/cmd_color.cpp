@@ -17,7 +17,7 @@ struct ColorOptions {
     std::string observer = "2";
 };
 
-constexpr const char* k_description = R"(CIE XYZ, CIELAB and linear sRGB of reflectance spectra.
+constexpr const char* kDescription = R"(CIE XYZ, CIELAB and linear sRGB of reflectance spectra.
 
 Input: CSV, first column wavelength_nm (strictly increasing), one column per spectrum
 (reflectance 0-1), optional '#' comment lines, empty cell = not measured. Any grid works.
@@ -45,7 +45,7 @@ void run(const ColorOptions& o) {
 void add_color_command(CLI::App& app) {
     auto opts = std::make_shared<ColorOptions>();
     CLI::App* sub = app.add_subcommand("color", "CIE XYZ / CIELAB / linear sRGB of spectra in a CSV");
-    sub->description(k_description);
+    sub->description(kDescription);
     sub->add_option("spectra", opts->spectra_path, "CSV of spectra (see above)")->required();
     sub->add_option("--illuminant", opts->illuminant,
                     "CIE illuminant: D65, D50, A, FL2, FL7, FL11, LED-B1..LED-B5, LED-V1")

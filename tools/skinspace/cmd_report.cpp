@@ -25,7 +25,7 @@ struct ReportOptions {
     std::vector<std::string> spectra, maps;
 };
 
-constexpr const char* k_description = R"(Reports on the skin space against measured spectra.
+constexpr const char* kDescription = R"(Reports on the skin space against measured spectra.
 
   gamut       CIELAB (D65, 2-degree) of the table vs each measured set: L*-b* and a*-b*
               planes with the table's density, coverage (share inside the table gamut, an
@@ -89,7 +89,7 @@ void run(const ReportOptions& o) {
 void add_report_command(CLI::App& app) {
     auto o = std::make_shared<ReportOptions>();
     CLI::App* sub = app.add_subcommand("report", "gamut / spectral-similarity / metamerism report (HTML + JSON)");
-    sub->description(k_description);
+    sub->description(kDescription);
     sub->add_option("kind", o->kind, "gamut | similarity | metamerism")
         ->required()
         ->check(CLI::IsMember({"gamut", "similarity", "metamerism"}));

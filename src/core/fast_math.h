@@ -1,15 +1,15 @@
 #pragma once
-// Branch-free float exp / cbrt / atan2 / sin / cos and a lane select, for loops that GCC and
-// Clang vectorise (`#pragma omp simd`): plain arithmetic and integer bit manipulation, no libm
+// Branch-free float exp / ln / cbrt / atan2 / sin / cos, a double cbrt and a lane select: the
+// project's one home of fast math, for loops that GCC and Clang vectorise (`#pragma omp simd`): plain arithmetic and integer bit manipulation, no libm
 // calls (glibc's are scalar and would keep the loop scalar). Used by the colour batch path
-// (ciede2000_batch.cpp), the RGB cache's batch lookup and, through forward/fast_math.h, by the
-// forward batch path. The one home of the project's fast float math. Each
+// (ciede2000_batch.cpp), the RGB cache's batch lookup, the MLP and the forward batch path. The one home of the project's fast float math. Each
 // function states its valid domain; outside it the result is finite garbage, not a trap. None
 // is meant for NaN / Inf: callers screen those first. Pure functions, thread-safe.
 //
 // The polynomial coefficients of atan / sin / cos are our own minimax fits (Lawson's iteratively
 // reweighted least squares, absolute error, on 1500 Chebyshev points; C. L. Lawson, "Contributions
 // to the theory of linear least maximum approximation", PhD thesis, UCLA 1961), rounded to float.
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -115,7 +115,7 @@ inline float cbrt_f(float x) {
 // [0, 1] plus float rounding of the octant reflections). Octant reduction to r = min / max of
 // |x|, |y| in [0, 1], then atan r = r P(r^2) with P of degree 7.
 inline float atan2_f(float y, float x) {
-    constexpr float k_pi = 3.14159265358979f;
+    constexpr float kPi = 3.14159265358979f;
     const float ax = std::abs(x), ay = std::abs(y);
     const bool steep = ay > ax;
     const float mx = select_f(steep, ay, ax), mn = select_f(steep, ax, ay);
@@ -131,8 +131,8 @@ inline float atan2_f(float y, float x) {
     p = p * r2 - 0.333298594f;
     p = p * r2 + 0.999999344f;
     float t = r * p;
-    t = select_f(steep, 0.5f * k_pi - t, t);
-    t = select_f(x < 0.0f, k_pi - t, t);
+    t = select_f(steep, 0.5f * kPi - t, t);
+    t = select_f(x < 0.0f, kPi - t, t);
     return std::copysign(t, y);  // t >= 0 here
 }
 
@@ -156,6 +156,42 @@ inline float cos_f(float x) {
     p = p * x2 + 0.0416666418f;
     p = p * x2 - 0.5f;
     return 1.0f + x2 * p;
+}
+
+// Double cube roots for the forward batch paths (forward_batch.cpp).
+// Cube root of a positive, finite, normal double, to ~2 ulp. Initial guess of x^(-1/3) from the
+// exponent bits (the "magic constant" trick, constant for double: 4/3 2^52 (1023 - 0.0450466)),
+// four Newton steps r <- r (4 - x r^3) / 3 (quadratic: 3.5e-2 -> 2.5e-3 -> 1e-5 -> 3e-10 ->
+// < 1e-16), then cbrt(x) = x r^2. No division. Callers route 0, negatives, denormals and
+// non-finite values to std::cbrt.
+inline double cbrt_pos(double x) {
+    uint64_t i;
+    std::memcpy(&i, &x, sizeof i);
+    i = 0x553f09fc49d9b000ULL - i / 3;
+    double r;
+    std::memcpy(&r, &i, sizeof r);
+    for (int it = 0; it < 4; ++it) r = r * (4.0 - x * (r * r * r)) * (1.0 / 3.0);
+    return x * (r * r);
+}
+
+// Cube root for 1e-30 <= x <= 1e30, to ~1e-9 relative; vectorises (SSE2 is enough). The same
+// Newton iteration as cbrt_pos, seeded through float (magic constant 4/3 2^23 (127 - 0.0450466),
+// the exponent bits divided by 3 in float arithmetic: exact to ~1e-5, far inside the seed's
+// 3.5 %), three steps (3.5e-2 -> 2.5e-3 -> 1.2e-5 -> 3e-10).
+inline double cbrt_fast(double x) {
+    const float xf = float(x);
+    int32_t i;
+    std::memcpy(&i, &xf, sizeof i);
+    i = 0x54a2fa8c - int32_t(float(i) * (1.0f / 3.0f));
+    float rf;
+    std::memcpy(&rf, &i, sizeof rf);
+    double r = rf;
+    for (int it = 0; it < 3; ++it) r = r * (4.0 - x * (r * r * r)) * (1.0 / 3.0);
+    return x * (r * r);
+}
+
+inline double cbrt_d(double x) {
+    return (x >= 1e-300 && x <= 1e300) ? cbrt_pos(x) : std::cbrt(x);
 }
 
 }  // namespace skinspace::fast
