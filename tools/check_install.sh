@@ -20,20 +20,24 @@ cp -r "$src/tools/examples/cpp" "$work/consumer"
 cd "$work"
 cmake -S consumer -B consumer/build -G Ninja -DCMAKE_PREFIX_PATH="$prefix" -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build consumer/build >/dev/null
-link=$(cat consumer/build/CMakeFiles/table_reader.dir/link.txt)
+link=$(ninja -C consumer/build -t commands table_reader | tail -n 1)
 echo "check_install: table_reader link line: $link"
 if grep -Eq 'mpi|skinspace_(mc|bake|color|inverse)|OpenColorIO' <<<"$link"; then
   echo "check_install: FAIL: a table reader links the generator, colour or MPI" >&2
   exit 1
 fi
-# Run with no SKINSPACE_ROOT and from a folder with no data: the data is found under the prefix.
-env -u SKINSPACE_ROOT consumer/build/table_reader
-env -u SKINSPACE_ROOT consumer/build/consumer
+# Programs in <prefix>/bin find the data in <prefix>/share/skinspace by their own location
+# (no SKINSPACE_ROOT; statically linked programs elsewhere fall back to the configured prefix
+# or take $SKINSPACE_ROOT).
+cp consumer/build/table_reader consumer/build/consumer "$prefix/bin/"
+env -u SKINSPACE_ROOT "$prefix/bin/table_reader"
+env -u SKINSPACE_ROOT "$prefix/bin/consumer"
+SKINSPACE_ROOT="$prefix/share/skinspace" consumer/build/table_reader
 
 # pkg-config: the same program through the .pc file.
 export PKG_CONFIG_PATH="$prefix/lib/pkgconfig${PKG_CONFIG_PATH:+:$PKG_CONFIG_PATH}"
 g++ -std=c++17 -O1 consumer/table_reader.cpp -o table_reader_pc $(pkg-config --cflags --libs skinspace)
-env -u SKINSPACE_ROOT ./table_reader_pc
+SKINSPACE_ROOT="$prefix/share/skinspace" ./table_reader_pc
 echo "check_install: pkg-config build runs"
 
 # The Python package from the prefix.

@@ -39,6 +39,7 @@ if(SKINSPACE_MPI)
     string(APPEND pc_extra " ${l}")
   endforeach()
 endif()
+file(RELATIVE_PATH pc_up "/p/${CMAKE_INSTALL_LIBDIR}/pkgconfig" "/p")
 configure_file(${PROJECT_SOURCE_DIR}/tools/cmake/skinspace.pc.in ${PROJECT_BINARY_DIR}/skinspace.pc @ONLY)
 install(FILES ${PROJECT_BINARY_DIR}/skinspace.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
 
