@@ -106,16 +106,26 @@ py::dict Table::invert(const FloatArray& rgb, const std::string& method, const s
     {
         py::gil_scoped_release release;
         const Inverter& inv = inverter(s);
-        std::vector<InverseResult> res(n);
-        inv.invert(in, n, res.data());
-        for (size_t i = 0; i < n; ++i) {
-            const InverseResult& r = res[i];
-            const ParamArray a = params_to_array(r.params);
-            for (int d = 0; d < kParamCount; ++d) pp[kParamCount * i + d] = a[size_t(d)], pu[kFitDims * i + d] = r.uncertainty[size_t(d)];
-            pu[kFitDims * i + kParamCount] = r.occlusion_uncertainty;
-            po[i] = r.occlusion;
-            pr[i] = r.residual_de00;
-            pg[i] = r.in_gamut;
+        // In chunks into one reused buffer: the results go straight into the numpy arrays and
+        // the InverseResult scratch stays small and warm (one colour's result does not depend
+        // on its chunk).
+        constexpr size_t kChunk = size_t(1) << 16;
+        std::vector<InverseResult> res(std::min(n, kChunk));
+        for (size_t i0 = 0; i0 < n; i0 += kChunk) {
+            const size_t m = std::min(kChunk, n - i0);
+            inv.invert(in + 3 * i0, m, res.data());
+#pragma omp parallel for schedule(static)
+            for (long jj = 0; jj < long(m); ++jj) {
+                const size_t j = size_t(jj), i = i0 + j;
+                const InverseResult& r = res[j];
+                const ParamArray a = params_to_array(r.params);
+                for (int d = 0; d < kParamCount; ++d)
+                    pp[kParamCount * i + d] = a[size_t(d)], pu[kFitDims * i + d] = r.uncertainty[size_t(d)];
+                pu[kFitDims * i + kParamCount] = r.occlusion_uncertainty;
+                po[i] = r.occlusion;
+                pr[i] = r.residual_de00;
+                pg[i] = r.in_gamut;
+            }
         }
     }
     py::dict d;

@@ -3,7 +3,8 @@
 //   invert_speed_tool COLOURS.f32 [--method cache|flann|mlp] [--repeats 5] [--table T]
 // COLOURS.f32: N x 3 float32, row-major, linear Rec.709. The inverter is made once (table,
 // cache, lattice: not timed); then `repeats` calls over all N colours. Prints the median and
-// every call's seconds, and the colours per second.
+// every call's seconds, and the colours per second. Each call fills a new result vector, as
+// Table.invert returns new arrays.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -36,10 +37,10 @@ int main(int argc, char** argv) {
         f.read(reinterpret_cast<char*>(rgb.data()), std::streamsize(rgb.size() * sizeof(float)));
         const size_t n = rgb.size() / 3;
         const auto inverter = make_inverter(setup);
-        std::vector<InverseResult> out(n);
         std::vector<double> t;
         for (int r = 0; r < repeats; ++r) {
             const auto t0 = std::chrono::steady_clock::now();
+            std::vector<InverseResult> out(n);  // a caller's results, as Table.invert returns new arrays
             inverter->invert(rgb.data(), n, out.data());
             t.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
         }
