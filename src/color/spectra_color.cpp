@@ -37,12 +37,19 @@ SpectraColors compute_spectra_colors(const std::string& csv_path, const std::str
 
 std::string format_spectra_colors_csv(const SpectraColors& colors) {
     std::string text = "spectrum,X,Y,Z,L,a,b,r_lin,g_lin,b_lin\n";
-    char buf[512];
     for (const SpectrumColor& c : colors.spectra) {
-        std::snprintf(buf, sizeof buf, ",%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f\n", c.xyz.x(),
-                      c.xyz.y(), c.xyz.z(), c.lab.x(), c.lab.y(), c.lab.z(), c.linear_srgb.x(),
-                      c.linear_srgb.y(), c.linear_srgb.z());
-        text += c.name + buf;
+        text += c.name;
+        // One value at a time: "%.6f" of a huge value (1e308) is 300+ characters, so a fixed
+        // row buffer would cut the row and glue the next one to it.
+        for (double v : {c.xyz.x(), c.xyz.y(), c.xyz.z(), c.lab.x(), c.lab.y(), c.lab.z(), c.linear_srgb.x(),
+                         c.linear_srgb.y(), c.linear_srgb.z()}) {
+            const int n = std::snprintf(nullptr, 0, ",%.6f", v);
+            std::string cell(size_t(n) + 1, '\0');
+            std::snprintf(&cell[0], cell.size(), ",%.6f", v);
+            cell.resize(size_t(n));
+            text += cell;
+        }
+        text += "\n";
     }
     return text;
 }

@@ -1,6 +1,7 @@
 #include "color/spectra_csv.h"
 #include "core/format.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
@@ -94,7 +95,22 @@ MeasuredSpectra read_spectra_csv(const std::string& path) {
     out.values = t.columns;
     out.measured.resize(out.names.size());
     for (size_t s = 0; s < out.names.size(); ++s) {
-        const std::vector<std::string> notes = fill_spectrum(t, s, out.values[s], out.measured[s]);
+        std::vector<std::string> notes = fill_spectrum(t, s, out.values[s], out.measured[s]);
+        // Reflectance is 0-1: values outside are used as given but said (percent, or a
+        // calibration off by a factor, are the usual causes).
+        size_t outside = 0;
+        double lo = 0, hi = 1;
+        for (size_t i = 0; i < out.values[s].size(); ++i) {
+            const double v = out.values[s][i];
+            if (!out.measured[s][i] || (v >= 0 && v <= 1)) continue;
+            ++outside;
+            lo = std::min(lo, v);
+            hi = std::max(hi, v);
+        }
+        if (outside > 0)
+            notes.push_back("warning: " + std::to_string(outside) + " reflectance value(s) outside [0, 1] (range " +
+                            format_number(lo) + " .. " + format_number(hi) +
+                            "); used as given: reflectance is a fraction, not percent");
         if (notes.empty()) continue;
         std::string line = path + ": spectrum '" + out.names[s] + "' (column " +
                            std::to_string(s + 2) + "): ";

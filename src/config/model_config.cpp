@@ -1,4 +1,5 @@
 #include "config/model_config.h"
+#include "core/input_limits.h"
 
 #include <filesystem>
 #include <fstream>
@@ -97,12 +98,9 @@ ModelConfig parse_model_config(const std::string& text, const std::string& name,
 }
 
 ModelConfig load_model_config(const std::string& path) {
-    std::ifstream f(path);
-    if (!f) throw std::runtime_error(path + ": cannot open model config (does it exist?)");
-    std::ostringstream ss;
-    ss << f.rdbuf();
+    const std::string text = read_input_text(path, InputKind::toml);  // bounded (core/input_limits.h)
     auto dir = std::filesystem::path(path).parent_path();
-    return parse_model_config(ss.str(), path, dir.empty() ? "." : dir.string());
+    return parse_model_config(text, path, dir.empty() ? "." : dir.string());
 }
 
 const char* exit_boundary_name(ExitBoundary b) {

@@ -1,4 +1,5 @@
 #include "config/toml_reader.h"
+#include "core/input_limits.h"
 #include "core/format.h"
 
 #include <cmath>
@@ -44,11 +45,7 @@ TomlReader TomlReader::from_string(const std::string& text, const std::string& n
 }
 
 TomlReader TomlReader::from_file(const std::string& path) {
-    std::ifstream f(path);
-    if (!f) throw std::runtime_error(path + ": cannot open config file (does it exist?)");
-    std::ostringstream ss;
-    ss << f.rdbuf();
-    return from_string(ss.str(), path);
+    return from_string(read_input_text(path, InputKind::toml), path);  // bounded, "-" = stdin
 }
 
 std::string TomlReader::directory() const {

@@ -1,4 +1,5 @@
 #include "core/atomic_file.h"
+#include "core/output_policy.h"
 
 #include <atomic>
 #include <cerrno>
@@ -6,6 +7,7 @@
 #include <cstdio>
 #include <cstring>
 #include <fcntl.h>
+#include <filesystem>
 #include <stdexcept>
 #include <unistd.h>
 #include <utility>
@@ -62,6 +64,46 @@ void unregister_temporary(int slot) {
     if (slot >= 0) g_used[slot].store(0);
 }
 
+// Writes all of [data, data + n) to fd; false with errno set on failure (EINTR retried).
+bool write_all(int fd, const char* data, size_t n) {
+    while (n > 0) {
+        const ssize_t k = ::write(fd, data, n);
+        if (k < 0 && errno == EINTR) continue;
+        if (k <= 0) return false;
+        data += k;
+        n -= size_t(k);
+    }
+    return true;
+}
+
+// Opens a write-through target: the descriptor it names, or the node itself without O_CREAT /
+// O_TRUNC (a device or FIFO is never created or replaced). The caller closes what it opened.
+int open_through(const OutputTarget& t, bool& owned) {
+    owned = t.fd < 0;
+    const int fd = owned ? ::open(t.path.c_str(), O_WRONLY | O_CLOEXEC) : t.fd;
+    if (fd < 0)
+        throw std::runtime_error("cannot write '" + t.requested + "': " + std::strerror(errno) +
+                                 " (a device, FIFO or stream output is written through, never created)");
+    return fd;
+}
+
+void write_through(const OutputTarget& t, const char* data, size_t n) {
+    bool owned = false;
+    const int fd = open_through(t, owned);
+    const bool ok = write_all(fd, data, n);
+    const int err = errno;
+    if (owned) ::close(fd);
+    if (!ok) throw std::runtime_error("cannot write '" + t.requested + "': " + std::strerror(err));
+}
+
+std::string spool_path() {
+    static std::atomic<int> counter{0};
+    std::error_code ec;
+    std::filesystem::path dir = std::filesystem::temp_directory_path(ec);
+    if (ec) dir = "/tmp";
+    return (dir / ("skinspace-spool.tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++))).string();
+}
+
 }  // namespace
 
 std::string temporary_path_for(const std::string& path) {
@@ -69,8 +111,15 @@ std::string temporary_path_for(const std::string& path) {
     return path + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++);
 }
 
-AtomicOutput::AtomicOutput(std::string path)
-    : m_path(std::move(path)), m_tmp(temporary_path_for(m_path)), m_slot(register_temporary(m_tmp)) {}
+AtomicOutput::AtomicOutput(std::string path) {
+    const OutputTarget t = resolve_output(path);
+    m_through = t.kind == OutputKind::write_through;
+    m_path = m_through ? t.requested : t.path;
+    m_fd = t.fd;
+    if (!m_through) remove_stale_temporaries(m_path);
+    m_tmp = m_through ? spool_path() : temporary_path_for(m_path);
+    m_slot = register_temporary(m_tmp);
+}
 
 AtomicOutput::~AtomicOutput() {
     if (!m_done) std::remove(m_tmp.c_str());
@@ -88,12 +137,46 @@ void AtomicOutput::commit() {
         int err = errno;
         ::close(fd);
         if (!ok) throw std::runtime_error("cannot flush '" + m_tmp + "': " + std::strerror(err) + " (disk full?)");
+        if (m_through) {
+            copy_spool_through();
+            std::remove(m_tmp.c_str());
+            return;
+        }
         if (std::rename(m_tmp.c_str(), m_path.c_str()) != 0)
             throw std::runtime_error("cannot move output into place at '" + m_path + "': " + std::strerror(errno));
     } catch (...) {
         std::remove(m_tmp.c_str());
         throw;
     }
+}
+
+void AtomicOutput::copy_spool_through() {
+    OutputTarget t;
+    t.requested = t.path = m_path;
+    t.fd = m_fd;
+    const int in = ::open(m_tmp.c_str(), O_RDONLY | O_CLOEXEC);
+    if (in < 0) throw std::runtime_error("cannot reopen '" + m_tmp + "': " + std::strerror(errno));
+    bool owned = false;
+    int out = -1;
+    try {
+        out = open_through(t, owned);
+    } catch (...) {
+        ::close(in);
+        throw;
+    }
+    std::string buf(1 << 20, '\0');
+    bool ok = true;
+    int err = 0;
+    for (;;) {
+        const ssize_t k = ::read(in, &buf[0], buf.size());
+        if (k < 0 && errno == EINTR) continue;
+        if (k < 0) { ok = false; err = errno; break; }
+        if (k == 0) break;
+        if (!write_all(out, buf.data(), size_t(k))) { ok = false; err = errno; break; }
+    }
+    ::close(in);
+    if (owned) ::close(out);
+    if (!ok) throw std::runtime_error("cannot write '" + m_path + "': " + std::strerror(err));
 }
 
 void write_atomically(const std::string& path,
@@ -104,6 +187,11 @@ void write_atomically(const std::string& path,
 }
 
 void write_file_atomically(const std::string& path, const std::string& content) {
+    const OutputTarget t = resolve_output(path);
+    if (t.kind == OutputKind::write_through) {  // streamed straight in: no spool needed
+        write_through(t, content.data(), content.size());
+        return;
+    }
     write_atomically(path, [&](const std::string& tmp) {
         FILE* f = std::fopen(tmp.c_str(), "wb");
         if (!f)

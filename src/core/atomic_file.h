@@ -5,6 +5,12 @@
 // still has its default action, removes the temporaries in flight and re-raises. (SIGKILL
 // cannot be caught: it may leave a "*.tmp.*" file, but never a partial `path`.)
 // Throws std::runtime_error naming the path and the OS reason (permission, full disk, ...).
+//
+// Which outputs get a rename is core/output_policy.h's decision, applied here for every writer:
+// a symlink's target is replaced (the link stays); a device, FIFO, /dev or /proc node, or "-"
+// (stdout) is written through: the writer fills a spool file in $TMPDIR, copied into the node
+// on commit (writers such as HDF5 and OpenEXR need a seekable file), so a failed run writes
+// nothing there either. Stale temporaries of dead processes next to `path` are removed first.
 #include <functional>
 #include <string>
 
@@ -27,12 +33,15 @@ public:
     ~AtomicOutput();
     AtomicOutput(const AtomicOutput&) = delete;
     AtomicOutput& operator=(const AtomicOutput&) = delete;
-    const std::string& path() const { return m_path; }
+    const std::string& path() const { return m_path; }  // the resolved target
     const std::string& temp_path() const { return m_tmp; }
-    void commit();  // throws std::runtime_error naming the path (fsync or rename failed)
+    void commit();  // throws std::runtime_error naming the path (fsync, rename or copy failed)
 
 private:
+    void copy_spool_through();
     std::string m_path, m_tmp;
+    int m_fd = -1;           // write-through into this open descriptor (stdout, /dev/fd/N)
+    bool m_through = false;  // write-through: m_tmp is a spool copied into m_path
     int m_slot = -1;
     bool m_done = false;
 };

@@ -1,5 +1,6 @@
 #include "core/csv_table.h"
 #include "core/format.h"
+#include "core/input_limits.h"
 
 #include <cerrno>
 #include <cmath>
@@ -19,12 +20,39 @@ std::string trim(const std::string& s) {
     return s.substr(b, e - b + 1);
 }
 
+// Cells separated by ',', each trimmed; a cell may be quoted ("a, b" or "say ""x""", the
+// spreadsheet convention), its quotes removed. A quote left open runs to the end of the line.
 std::vector<std::string> split(const std::string& line) {
     std::vector<std::string> out;
     std::string cell;
-    std::istringstream in(line);
-    while (std::getline(in, cell, ',')) out.push_back(trim(cell));
-    if (!line.empty() && line.back() == ',') out.push_back("");
+    bool quoted = false, was_quoted = false;
+    for (size_t i = 0; i <= line.size(); ++i) {
+        const char c = i < line.size() ? line[i] : ',';
+        if (quoted) {
+            if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
+                cell += '"';
+                ++i;
+            } else if (c == '"') {
+                quoted = false;
+            } else if (i < line.size()) {
+                cell += c;
+            } else {
+                quoted = false;  // unterminated: take the rest as the cell
+                out.push_back(cell);
+            }
+            continue;
+        }
+        if (c == ',') {
+            out.push_back(was_quoted ? cell : trim(cell));
+            cell.clear();
+            was_quoted = false;
+        } else if (c == '"' && trim(cell).empty()) {
+            cell.clear();
+            quoted = was_quoted = true;
+        } else {
+            cell += c;
+        }
+    }
     return out;
 }
 
@@ -47,7 +75,8 @@ CsvTable parse_csv_table(const std::string& text, const std::string& path,
                          const CsvReadOptions& options) {
     CsvTable t;
     t.path = path;
-    std::istringstream in(text);
+    // A UTF-8 byte-order mark (spreadsheets write one) is not part of the first column's name.
+    std::istringstream in(text.compare(0, 3, "\xEF\xBB\xBF") == 0 ? text.substr(3) : text);
     std::string raw;
     int line_no = 0;
     while (std::getline(in, raw)) {
@@ -110,11 +139,15 @@ CsvTable parse_csv_table(const std::string& text, const std::string& path,
 }
 
 CsvTable read_csv_table(const std::string& path, const CsvReadOptions& options) {
-    std::ifstream f(path, std::ios::binary);
-    if (!f) throw std::runtime_error(path + ":0:0: cannot open file (does it exist and is it readable?)");
-    std::ostringstream ss;
-    ss << f.rdbuf();
-    return parse_csv_table(ss.str(), path, options);
+    // Bounded (core/input_limits.h) and "-" = stdin; the messages keep the "path:line:col" form.
+    std::string text;
+    try {
+        text = read_input_text(path, InputKind::csv);
+    } catch (const std::exception& e) {
+        const std::string what = e.what();
+        throw std::runtime_error(what.rfind(path + ":", 0) == 0 ? path + ":0:0:" + what.substr(path.size() + 1) : what);
+    }
+    return parse_csv_table(text, path == "-" ? "<stdin>" : path, options);
 }
 
 }  // namespace skinspace

@@ -97,7 +97,7 @@ void feather_mask(std::vector<float>& mask, int width, int height, double feathe
     }
 }
 
-void edit_maps(const ForwardMap& forward, const std::string& maps_path, const std::string& output,
+MapsValidity edit_maps(const ForwardMap& forward, const std::string& maps_path, const std::string& output,
                const EditOptions& options) {
     if (!(options.feather_px >= 0 && options.feather_px <= 10000))
         throw std::invalid_argument("--feather " + format_number(options.feather_px) + " is outside 0..10000 pixels");
@@ -158,13 +158,30 @@ void edit_maps(const ForwardMap& forward, const std::string& maps_path, const st
         ptr.push_back(p.data());
         cptr.push_back(p.data());
     }
+    const MapPixelCheck check(forward.table());
+    MapsValidity validity;
+    std::vector<uint8_t> bad(strip_px);
     for (int row0 = 0; row0 < height; row0 += strip) {
         const int rows = std::min(strip, height - row0);
         const size_t n = size_t(rows) * size_t(width);
         in.read_rows(row0, rows, names, ptr);
+        for (size_t i = 0; i < n; ++i) {
+            bad[i] = 0;
+            if (mask_channel >= 0 && !(planes[size_t(mask_channel)][i] > 0.5f)) continue;
+            float p[kParamCount];
+            for (int d = 0; d < kParamCount; ++d) p[d] = planes[size_t(map_channel[d])][i];
+            const bool params_ok = check.params_valid(p);
+            const bool occ_ok =
+                map_channel[kParamCount] < 0 || MapPixelCheck::occlusion_valid(planes[size_t(map_channel[kParamCount])][i]);
+            ++validity.pixels;
+            validity.bad_params += !params_ok;
+            validity.bad_occlusion += params_ok && !occ_ok;
+            bad[i] = !(params_ok && occ_ok);
+        }
         for (const ParamEdit& e : options.edits) {
             float* v = planes[size_t(map_channel[e.map])].data();
             for (size_t i = 0; i < n; ++i) {
+                if (bad[i]) continue;  // never turn a NaN or forged value into a valid-looking one
                 if (mask_channel >= 0 && !(planes[size_t(mask_channel)][i] > 0.5f)) continue;
                 const float w = mask.empty() ? 1.0f : mask[size_t(row0) * size_t(width) + i];
                 if (w <= 0) continue;
@@ -178,6 +195,7 @@ void edit_maps(const ForwardMap& forward, const std::string& maps_path, const st
         writer.write_rows(rows, cptr);
     }
     writer.commit();
+    return validity;
 }
 
 }  // namespace skinspace

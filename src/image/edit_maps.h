@@ -23,6 +23,7 @@
 
 #include "forward/forward_map.h"
 #include "image/exr_layers.h"
+#include "image/maps_check.h"
 
 namespace skinspace {
 
@@ -48,7 +49,9 @@ struct EditOptions {
     std::string description;  // appended to skinspace:edits (the command line, say)
 };
 
-void edit_maps(const ForwardMap& forward, const std::string& maps_path, const std::string& output,
+// Pixels whose params or occlusion are invalid (image/maps_check.h) are not edited (copied as
+// they are, so reconstruct still flags them) and are counted in the returned MapsValidity.
+MapsValidity edit_maps(const ForwardMap& forward, const std::string& maps_path, const std::string& output,
                const EditOptions& options);
 
 // In place: three box-blur passes of `radius`-derived width over a width x height weight map.

@@ -1,4 +1,5 @@
 #include "image/exr_layers.h"
+#include "core/input_limits.h"
 
 #include <algorithm>
 #include <cerrno>
@@ -311,10 +312,7 @@ void check_exr_header(const std::string& path) {
 }  // namespace
 
 LayeredExrReader::LayeredExrReader(const std::string& path) : m_impl(std::make_unique<Impl>()), m_path(path) {
-    {
-        std::ifstream probe(path, std::ios::binary);
-        if (!probe) throw std::runtime_error("cannot read '" + path + "': " + std::strerror(errno));
-    }
+    check_input_file(path, InputKind::image);  // regular, bounded: a FIFO or /dev/zero is refused
     if (!is_exr_file(path)) throw std::runtime_error("'" + path + "' is not an OpenEXR file (wrong magic number)");
     check_exr_header(path);
     try {
@@ -325,6 +323,7 @@ LayeredExrReader::LayeredExrReader(const std::string& path) : m_impl(std::make_u
     const Imf::Header& h = m_impl->file->header();
     m_data = from_box(h.dataWindow());
     m_display = from_box(h.displayWindow());
+    check_image_dimensions(path, m_data.width(), m_data.height());  // before any pixel buffer
     for (auto it = h.channels().begin(); it != h.channels().end(); ++it) m_names.push_back(it.name());
     if (m_data.width() <= 0 || m_data.height() <= 0)
         throw std::runtime_error("'" + path + "' has an empty data window");

@@ -1,5 +1,8 @@
 #include "image/previews.h"
 
+#include <cstdio>
+#include <unistd.h>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -89,16 +92,46 @@ void write_png_rgb8(const std::string& path, int width, int height, const std::v
         auto out = OIIO::ImageOutput::create("png");
         OIIO::ImageSpec spec(width, height, 3, OIIO::TypeDesc::UINT8);
         if (!description.empty()) spec.attribute("ImageDescription", description);
-        if (!out || !out->open(tmp_png, spec) || !out->write_image(OIIO::TypeDesc::UINT8, rgb.data()) || !out->close())
-            throw std::runtime_error("cannot write '" + path + "': " + (out ? out->geterror() : OIIO::geterror()));
+        const bool written =
+            out && out->open(tmp_png, spec) && out->write_image(OIIO::TypeDesc::UINT8, rgb.data()) && out->close();
+        std::string why = written ? "" : (out ? out->geterror() : OIIO::geterror());
+        if (written) {  // read it back: a full disk can leave a truncated PNG that close() accepted
+            auto in = OIIO::ImageInput::open(tmp_png);
+            std::vector<uint8_t> back(rgb.size());
+            if (!in || !in->read_image(0, 0, 0, 3, OIIO::TypeDesc::UINT8, back.data()) || in->has_error())
+                why = "the written file does not read back (disk full?)";
+            if (in) in->close();
+        }
+        if (!why.empty()) {
+            std::remove(tmp_png.c_str());
+            throw std::runtime_error("cannot write '" + path + "': " + why);
+        }
         std::filesystem::rename(tmp_png, tmp);
     });
 }
 
-void write_map_previews(const std::string& maps_exr, const std::string& dir) {
+void write_map_previews_into(const std::string& maps_exr, const std::string& dir, std::vector<std::string>& written);
+
+void prepare_previews_dir(const std::string& dir) {
     std::error_code ec;
     std::filesystem::create_directories(dir, ec);
     if (ec) throw std::runtime_error("cannot create the preview directory '" + dir + "': " + ec.message());
+    if (!std::filesystem::is_directory(dir) || ::access(dir.c_str(), W_OK | X_OK) != 0)
+        throw std::runtime_error("the preview directory '" + dir + "' is not a writable directory; give another --previews");
+}
+
+void write_map_previews(const std::string& maps_exr, const std::string& dir) {
+    prepare_previews_dir(dir);
+    std::vector<std::string> written;
+    try {
+        write_map_previews_into(maps_exr, dir, written);
+    } catch (...) {
+        for (const std::string& f : written) std::remove(f.c_str());  // a failed run leaves no previews
+        throw;
+    }
+}
+
+void write_map_previews_into(const std::string& maps_exr, const std::string& dir, std::vector<std::string>& written) {
     LayeredExrReader in(maps_exr);
     const int w = in.width(), h = in.height();
     // Downscale big maps so a preview stays a preview (<= 1024 px on the long side).
@@ -143,6 +176,7 @@ void write_map_previews(const std::string& maps_exr, const std::string& dir) {
         draw_text(img, out_w, out_h, lx, out_h - 7 * scale, label(lo), scale);
         write_png_rgb8(dir + "/" + name + ".png", out_w, out_h, img,
                        name + ": colour bar from " + label(lo) + " (bottom) to " + label(hi) + " (top), 1st-99th percentile");
+        written.push_back(dir + "/" + name + ".png");
     }
 }
 

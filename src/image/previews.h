@@ -11,7 +11,13 @@
 
 namespace skinspace {
 
+// On any failure the previews this call wrote are removed before the exception propagates
+// (each is verified by reading it back: libpng reports a full disk on close only sometimes).
 void write_map_previews(const std::string& maps_exr, const std::string& dir);
+
+// Creates DIR and checks that it is writable, so a command can fail before its work instead
+// of after it. Throws std::runtime_error naming DIR and the OS reason.
+void prepare_previews_dir(const std::string& dir);
 
 // An 8-bit RGB PNG (w x h x 3 bytes, interleaved) written atomically; `description` goes into
 // its ImageDescription. Throws naming the path.

@@ -65,7 +65,7 @@ std::string band_name(double nm) {
 
 }  // namespace
 
-void reconstruct_albedo(const ForwardMap& forward, const std::string& maps_path, const std::string& output,
+MapsValidity reconstruct_albedo(const ForwardMap& forward, const std::string& maps_path, const std::string& output,
                         const ReconstructOptions& options) {
     const std::vector<double>& wl = forward.table().wavelengths_nm;
     for (double b : options.bands_nm)
@@ -85,6 +85,8 @@ void reconstruct_albedo(const ForwardMap& forward, const std::string& maps_path,
     for (double b : options.bands_nm) channels.push_back({band_name(b)});
     for (const auto& m : lights)
         for (const char* c : {".R", ".G", ".B"}) channels.push_back({m.illuminant_name() + c});
+    const size_t i_invalid = channels.size();
+    channels.push_back({"fit.invalid", true});
     ExrWriteOptions exr = options.exr;
     exr.color_space = convert.source_name();  // the output space (the converter's "source" side)
     exr.display_window = in.display_window();
@@ -126,16 +128,36 @@ void reconstruct_albedo(const ForwardMap& forward, const std::string& maps_path,
     for (const auto& m : lights) light_w.push_back(m.weights().cast<float>());
     const Eigen::Matrix3f xyz_to_rgb = xyz_to_linear_srgb_matrix().cast<float>();
     Progress progress("reconstruct " + maps_path, height, "rows", options.progress, 5.0);
+    const MapPixelCheck check(forward.table());
+    MapsValidity validity;
+    std::vector<uint8_t> bad(strip_px);
+    const auto& ax = forward.table().grid.axes;
+    const SkinParams valid_point{ax[0].min, ax[1].min, ax[2].min, ax[3].min, ax[4].min};
 
     for (int row0 = 0; row0 < height; row0 += strip) {
         const int rows = std::min(strip, height - row0);
         const size_t n = size_t(rows) * size_t(width);
         in.read_rows(row0, rows, names, src_ptr);
-        for (size_t i = 0; i < n; ++i)
-            params[i] = SkinParams{src[0][i], src[1][i], src[2][i], src[3][i], src[4][i]};
-        forward.colors(params.data(), n, colors.data());
-        auto occ = [&](size_t i) { return options.keep_occlusion && has_occlusion ? src[i_occ][i] : 1.0f; };
         auto masked_out = [&](size_t i) { return has_mask && !(src[i_mask][i] > 0.5f); };
+        for (size_t i = 0; i < n; ++i) {
+            const float p[kParamCount] = {src[0][i], src[1][i], src[2][i], src[3][i], src[4][i]};
+            const bool params_ok = check.params_valid(p);
+            const bool occ_ok = !has_occlusion || MapPixelCheck::occlusion_valid(src[i_occ][i]);
+            bad[i] = !masked_out(i) && !(params_ok && occ_ok);
+            if (!masked_out(i)) {
+                ++validity.pixels;
+                validity.bad_params += !params_ok;
+                validity.bad_occlusion += params_ok && !occ_ok;
+            }
+            // An invalid pixel goes through the forward map at a valid point (its output is
+            // overwritten with 0 below): a NaN must not reach the interpolation.
+            params[i] = params_ok ? SkinParams{p[0], p[1], p[2], p[3], p[4]} : valid_point;
+        }
+        forward.colors(params.data(), n, colors.data());
+        auto occ = [&](size_t i) {
+            if (bad[i]) return 0.0f;  // rendered 0 everywhere, flagged in fit.invalid
+            return options.keep_occlusion && has_occlusion ? src[i_occ][i] : 1.0f;
+        };
         for (size_t i = 0; i < n; ++i) {
             if (masked_out(i) && has_albedo) {
                 for (int c = 0; c < 3; ++c) rgb[3 * i + size_t(c)] = src[i_alb + size_t(c)][i];
@@ -173,11 +195,16 @@ void reconstruct_albedo(const ForwardMap& forward, const std::string& maps_path,
                 }
             }
         }
+        for (size_t i = 0; i < n; ++i) {
+            if (bad[i]) out[0][i] = out[1][i] = out[2][i] = 0.0f;
+            out[i_invalid][i] = bad[i] ? 1.0f : 0.0f;
+        }
         writer.write_rows(rows, out_ptr);
         progress.advance(rows);
     }
     writer.commit();
     progress.finish();
+    return validity;
 }
 
 }  // namespace skinspace

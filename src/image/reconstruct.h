@@ -14,6 +14,9 @@
 //                           the light's colour shows), converted like R, G, B.
 // Pixels the inversion excluded (fit.mask 0) keep their albedo.R/G/B, converted; their bands
 // and illuminant renders are 0.
+//   fit.invalid             1 where the pixel's params or occlusion are non-finite or outside
+//                           the table's ranges (image/maps_check.h): rendered 0 everywhere,
+//                           never as a colour; counted in the returned MapsValidity.
 // Streams in strips like invert_texture; output atomic. Throws naming the file or the bad
 // option (band outside the table's wavelengths, unknown illuminant listing the valid names).
 #include <string>
@@ -21,6 +24,7 @@
 
 #include "forward/forward_map.h"
 #include "image/exr_layers.h"
+#include "image/maps_check.h"
 
 namespace skinspace {
 
@@ -35,7 +39,7 @@ struct ReconstructOptions {
     ExrWriteOptions exr;
 };
 
-void reconstruct_albedo(const ForwardMap& forward, const std::string& maps_path, const std::string& output,
+MapsValidity reconstruct_albedo(const ForwardMap& forward, const std::string& maps_path, const std::string& output,
                         const ReconstructOptions& options);
 
 // "850,940" or "700:1000:50" (start:stop:step, inclusive) -> wavelengths in nm.

@@ -12,7 +12,9 @@
 
 #include <OpenImageIO/imageio.h>
 
+#include "core/input_limits.h"
 #include "image/exr_layers.h"
+#include "image/image_integrity.h"
 
 namespace skinspace {
 
@@ -22,8 +24,7 @@ constexpr const char* kLinear = "Linear Rec.709 (sRGB)";
 constexpr const char* kTexture = "sRGB - Texture";
 
 void require_readable(const std::string& path) {
-    std::ifstream f(path, std::ios::binary);
-    if (!f) throw std::runtime_error("cannot read image '" + path + "': " + std::strerror(errno));
+    check_input_file(path, InputKind::image);  // regular and bounded; never opens a FIFO
 }
 
 class ExrRgbReader final : public RgbImageReader {
@@ -126,6 +127,10 @@ public:
         m_width = spec.width;
         m_height = spec.height;
         m_channels = spec.nchannels;
+        // Before any pixel is decoded: the declared size within the limit and within what the
+        // file can hold, and the file complete (a JPEG cut short decodes its missing rows as grey).
+        check_image_dimensions(path, spec.width, spec.height);
+        check_image_integrity(path, format, spec.width, spec.height, spec.nchannels, spec.format.size());
         m_format = m_in->format_name();
         const bool is_float = spec.format.basetype == OIIO::TypeDesc::FLOAT || spec.format.basetype == OIIO::TypeDesc::HALF ||
                               spec.format.basetype == OIIO::TypeDesc::DOUBLE;
@@ -146,7 +151,11 @@ public:
     // Reads rows into `out` with `channels` floats per pixel (channels 0 .. channels - 1).
     void read_channels(int row0, int rows, int channels, float* out) {
         const OIIO::ImageSpec& spec = m_in->spec();
-        if (!m_in->read_scanlines(0, 0, spec.y + row0, spec.y + row0 + rows, 0, 0, channels, OIIO::TypeDesc::FLOAT, out)) {
+        // A reader that recovers from damage (libjpeg fills missing rows) still reports it as
+        // an error or warning: both fail the read, so a damaged file is never inverted.
+        const bool ok = m_in->read_scanlines(0, 0, spec.y + row0, spec.y + row0 + rows, 0, 0, channels,
+                                             OIIO::TypeDesc::FLOAT, out);
+        if (!ok || m_in->has_error()) {
             std::string why = m_in->geterror();
             throw std::runtime_error("cannot read image '" + m_path + "' rows " + std::to_string(row0) + ".." +
                                      std::to_string(row0 + rows - 1) + ": " + (why.empty() ? "read failed" : why) +

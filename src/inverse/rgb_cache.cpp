@@ -1,4 +1,6 @@
 #include "inverse/rgb_cache.h"
+#include "core/input_limits.h"
+#include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
@@ -439,11 +441,8 @@ void RgbCache::save(const std::string& path) const {
 }
 
 RgbCache RgbCache::load(const std::string& path, const SkinTable& table, const InverseMap* inverse) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw std::runtime_error(path + ": cannot open the RGB cache; build it with `skinspace build-cache`");
-    std::stringstream ss;
-    ss << in.rdbuf();
-    const std::string s = ss.str();
+    if (::access(path.c_str(), R_OK) != 0) throw std::runtime_error(path + ": cannot open the RGB cache; build it with `skinspace build-cache`");
+    const std::string s = read_input_binary(path, InputKind::cache);  // bounded (core/input_limits.h)
     const std::string rebuild = "; rebuild it with `skinspace build-cache`";
     if (s.size() < sizeof kMagic || std::memcmp(s.data(), kMagic, sizeof kMagic) != 0)
         throw std::runtime_error(path + ": not a skinspace RGB cache (bad magic)" + rebuild);

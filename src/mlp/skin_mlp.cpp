@@ -1,4 +1,6 @@
 #include "mlp/skin_mlp.h"
+#include "core/input_limits.h"
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -295,11 +297,8 @@ void SkinMlp::save(const std::string& path) const {
 }
 
 SkinMlp SkinMlp::load(const std::string& path, const SkinTable* table) {
-    std::ifstream f(path, std::ios::binary);
-    if (!f) throw std::runtime_error(path + ": cannot open MLP weights file; train one with `skinspace train-mlp -o " + path + "`");
-    std::ostringstream ss;
-    ss << f.rdbuf();
-    const std::string buf = ss.str();
+    if (::access(path.c_str(), R_OK) != 0) throw std::runtime_error(path + ": cannot open MLP weights file; train one with `skinspace train-mlp -o " + path + "`");
+    const std::string buf = read_input_binary(path, InputKind::weights);  // bounded (core/input_limits.h)
     if (buf.size() < sizeof kMagic + 8 || std::memcmp(buf.data(), kMagic, sizeof kMagic) != 0)
         throw std::runtime_error(path + ": not an MLP weights file (no SKMLPWTS magic); train one with `skinspace train-mlp`");
     uint64_t stored;

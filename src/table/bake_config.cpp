@@ -1,4 +1,5 @@
 #include "table/bake_config.h"
+#include "core/input_limits.h"
 
 #include <filesystem>
 #include <fstream>
@@ -12,11 +13,8 @@ namespace skinspace {
 namespace {
 
 std::string slurp(const std::string& path, const std::string& what) {
-    std::ifstream f(path);
-    if (!f) throw std::runtime_error(path + ": cannot open " + what + " (does it exist?)");
-    std::ostringstream s;
-    s << f.rdbuf();
-    return s.str();
+    (void)what;
+    return read_input_text(path, InputKind::toml);  // bounded (core/input_limits.h)
 }
 
 }  // namespace

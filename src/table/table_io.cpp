@@ -1,4 +1,5 @@
 #include "table/table_io.h"
+#include "core/input_limits.h"
 
 #include <H5Cpp.h>
 #include <cerrno>
@@ -321,6 +322,7 @@ void write_table(const SkinTable& table, const std::string& path) {
 }
 
 SkinTable read_table(const std::string& path, const TableReadOptions& options) {
+    check_input_file(path, InputKind::table);  // bounded, regular (HDF5 seeks): core/input_limits.h
     std::lock_guard<std::mutex> lock(g_hdf5_mutex);
     H5::Exception::dontPrint();
     try {

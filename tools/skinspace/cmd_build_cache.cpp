@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "commands.h"
+#include "core/output_policy.h"
 #include "core/paths.h"
 #include "inverse/maps_csv.h"
 #include "inverse/rgb_cache.h"
@@ -30,6 +31,7 @@ void add_build_cache_command(CLI::App& app) {
     cmd->callback([o]() {
         const std::string table = o->table.empty() ? default_table_path() : o->table;
         const std::string out = o->output.empty() ? cache_path_for(table) : o->output;
+        refuse_output_over_inputs({out}, {table});
         auto t0 = std::chrono::steady_clock::now();
         InverseMap inverse(std::make_shared<const ForwardMap>(load_map_table(table)));
         RgbCacheOptions opt;

@@ -1,7 +1,11 @@
 // skinspace edit: parameter edits on a maps EXR (tan, blush, pallor, de-occlusion, or any map).
 #include <omp.h>
 
+#include <cstdio>
+
 #include "commands.h"
+#include "core/paths.h"
+#include "core/output_policy.h"
 #include "image/edit_maps.h"
 #include "image/exr_layers.h"
 #include "inverse/maps_csv.h"
@@ -18,10 +22,13 @@ void add_edit_command(CLI::App& app) {
         std::string maps, output, table, mask, preset, compression = "zip";
         std::string melanin, eumelanin_ratio, blood, oxygenation, thickness_um, occlusion;
         double feather = 0;
+        bool force_table = false;
     };
     auto o = std::make_shared<Opts>();
     cmd->add_option("maps", o->maps, "maps EXR")->required();
     cmd->add_option("-o,--output", o->output, "edited maps EXR (written atomically)")->required();
+    cmd->add_flag("--force-table", o->force_table,
+                  "use --table (or the default) even when the maps record another table's id (skinspace:table_id)");
     cmd->add_option("--table", o->table, "table file (default lut/default.h5; its ranges bound the edits)");
     cmd->add_option("--preset", o->preset, "tan | blush | pallor | deocclude (applied before the edits below)");
     cmd->add_option("--melanin", o->melanin, "e.g. x1.3, +0.02, =0.1");
@@ -49,9 +56,16 @@ void add_edit_command(CLI::App& app) {
         opt.exr.compression = o->compression;
         if (!o->preset.empty()) opt.description = "preset " + o->preset;
         set_exr_threads(omp_get_max_threads());
+        const std::string table_path = o->table.empty() ? default_table_path() : o->table;
+        refuse_output_over_inputs({o->output}, {o->maps, o->mask, table_path});
         LayeredExrReader probe(o->maps);
         ForwardMap forward(load_map_table(o->table));
-        edit_maps(forward, o->maps, o->output, opt);
+        // Maps of another table would be rendered with the wrong spectra: refused before work.
+        const std::string table_note = check_maps_table(probe, forward.table(), table_path, o->force_table);
+        if (!table_note.empty()) std::fprintf(stderr, "skinspace: warning: %s\n", table_note.c_str());
+        const MapsValidity v = edit_maps(forward, o->maps, o->output, opt);
+        const std::string bad = v.warning(o->maps, "left unedited");
+        if (!bad.empty()) std::fprintf(stderr, "skinspace: warning: %s\n", bad.c_str());
     });
 }
 

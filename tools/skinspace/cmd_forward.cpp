@@ -1,5 +1,6 @@
 // skinspace forward: skin parameters (CSV) -> colour and, optionally, spectrum (CSV).
 #include "commands.h"
+#include "core/output_policy.h"
 #include "core/atomic_file.h"
 #include "forward/forward_map.h"
 #include "inverse/maps_csv.h"
@@ -38,8 +39,9 @@ void add_forward_command(CLI::App& app) {
         if (o->method != "table" && o->method != "mlp")
             throw std::invalid_argument("--method '" + o->method + "' is not one of: table, mlp");
         if (!o->mlp.empty() && o->method != "mlp") throw std::invalid_argument("--mlp applies to --method mlp only");
-        ParamsCsv in = read_params_csv(o->params_csv);
         const std::string table_path = o->table.empty() ? default_table_path() : o->table;
+        refuse_output_over_inputs({o->output}, {o->params_csv, table_path, o->mlp.empty() ? mlp_path_for(table_path) : o->mlp});
+        ParamsCsv in = read_params_csv(o->params_csv);
         ForwardMap forward(load_map_table(o->table));
         if (o->method == "table") {
             write_file_atomically(o->output, forward_csv(forward, in, o->spectrum));

@@ -6,6 +6,7 @@
 
 #include "color/ocio_convert.h"
 #include "commands.h"
+#include "core/output_policy.h"
 #include "core/atomic_file.h"
 #include "image/exr_layers.h"
 #include "image/previews.h"
@@ -34,7 +35,7 @@ void add_invert_command(CLI::App& app) {
         "RGB albedo -> skin parameters and occlusion o (rgb = o * albedo(parameters)).\n"
         "Image mode: `skinspace invert IMAGE -o maps.exr`: EXR (half/float, any layer), PNG, JPEG, TIFF; "
         "writes one multi-layer EXR (albedo.R/G/B in linear Rec.709, params.*, fit.residual_de00, fit.in_gamut, "
-        "fit.mask, uncertainty.*), lossless, streamed in strips.\n"
+        "fit.mask (with --mask), uncertainty.*), lossless, streamed in strips.\n"
         "CSV mode: `skinspace invert --rgb-csv C.csv -o P.csv`: columns r,g,b -> r,g,b, melanin, eumelanin_ratio, "
         "blood, oxygenation, thickness_um, occlusion, residual_de00 (CIEDE2000 of the fit), in_gamut (1 = explained "
         "within 1 dE00), uncertainty_<name> (spread among colours within ~1 dE00, natural units).");
@@ -95,6 +96,9 @@ void add_invert_command(CLI::App& app) {
         const std::string table_path = o->table.empty() ? default_table_path() : o->table;
         const std::string mlp_path = o->mlp.empty() ? mlp_path_for(table_path) : o->mlp;
         const CacheRefine refine = parse_refine(o->refine);
+        // Before any work: -o naming an input would destroy it (an image, table, cache, weights).
+        refuse_output_over_inputs({o->output}, {o->image, o->rgb_csv, o->mask, table_path, cache_path_for(table_path), mlp_path});
+        if (!o->previews.empty()) prepare_previews_dir(o->previews);
         if (o->refine != "untrusted" && method != "cache" && method != "mlp")
             throw std::invalid_argument("--refine applies to --method cache and mlp only");
         InverseOptions inverse_options;
@@ -171,7 +175,14 @@ void add_invert_command(CLI::App& app) {
                          s.residual_median_de00, s.residual_p99_de00, (unsigned long long)s.non_finite,
                          (unsigned long long)s.non_positive, s.seconds_read, s.seconds_convert, s.seconds_invert,
                          s.seconds_write);
-        if (!o->previews.empty()) write_map_previews(o->output, o->previews);
+        if (o->previews.empty()) return;
+        try {
+            write_map_previews(o->output, o->previews);
+        } catch (...) {
+            // Previews are part of the output: without them the run failed, so it leaves nothing.
+            if (resolve_output(o->output).kind == OutputKind::replace_atomically) std::remove(o->output.c_str());
+            throw;
+        }
     });
 }
 

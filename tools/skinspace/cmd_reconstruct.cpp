@@ -3,7 +3,11 @@
 
 #include <omp.h>
 
+#include <cstdio>
+
 #include "commands.h"
+#include "core/paths.h"
+#include "core/output_policy.h"
 #include "image/exr_layers.h"
 #include "image/reconstruct.h"
 #include "inverse/maps_csv.h"
@@ -18,11 +22,13 @@ void add_reconstruct_command(CLI::App& app) {
     struct Opts {
         std::string maps, output, table, colorspace, ocio_config, bands, illuminants, occlusion = "keep",
                                                                                       compression = "zip";
-        bool quiet = false;
+        bool quiet = false, force_table = false;
     };
     auto o = std::make_shared<Opts>();
     cmd->add_option("maps", o->maps, "maps EXR")->required();
     cmd->add_option("-o,--output", o->output, "albedo EXR (written atomically)")->required();
+    cmd->add_flag("--force-table", o->force_table,
+                  "use --table (or the default) even when the maps record another table's id (skinspace:table_id)");
     cmd->add_option("--table", o->table, "table file (default lut/default.h5)");
     cmd->add_option("--colorspace", o->colorspace, "OCIO space of R, G, B and the renders (default \"Linear Rec.709 (sRGB)\")");
     cmd->add_option("--ocio-config", o->ocio_config, "OCIO config (default: $OCIO, else the shipped one)");
@@ -46,9 +52,16 @@ void add_reconstruct_command(CLI::App& app) {
         opt.progress = !o->quiet;
         opt.exr.compression = o->compression;
         set_exr_threads(omp_get_max_threads());
+        const std::string table_path = o->table.empty() ? default_table_path() : o->table;
+        refuse_output_over_inputs({o->output}, {o->maps, table_path});
         LayeredExrReader probe(o->maps);  // a bad maps file fails before the table loads
         ForwardMap forward(load_map_table(o->table));
-        reconstruct_albedo(forward, o->maps, o->output, opt);
+        // Maps of another table would be rendered with the wrong spectra: refused before work.
+        const std::string table_note = check_maps_table(probe, forward.table(), table_path, o->force_table);
+        if (!table_note.empty()) std::fprintf(stderr, "skinspace: warning: %s\n", table_note.c_str());
+        const MapsValidity v = reconstruct_albedo(forward, o->maps, o->output, opt);
+        const std::string bad = v.warning(o->maps, "rendered 0 and flagged in fit.invalid");
+        if (!bad.empty()) std::fprintf(stderr, "skinspace: warning: %s\n", bad.c_str());
     });
 }
 

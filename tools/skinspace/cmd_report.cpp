@@ -9,6 +9,8 @@
 #include <vector>
 
 #include "commands.h"
+#include "core/output_policy.h"
+#include "core/paths.h"
 #include "core/atomic_file.h"
 #include "image/exr_layers.h"
 #include "image/maps_spectra.h"
@@ -47,6 +49,10 @@ EXR (from `skinspace invert IMAGE`) as one more set: up to 2000 in-gamut pixels 
 o * R(params) through the forward map.)";
 
 void run(const ReportOptions& o) {
+    std::vector<std::string> inputs = o.spectra;
+    inputs.insert(inputs.end(), o.maps.begin(), o.maps.end());
+    inputs.push_back(o.table.empty() ? default_table_path() : o.table);
+    refuse_output_over_inputs({o.output, report_json_path(o.output)}, inputs);
     const auto t0 = std::chrono::steady_clock::now();
     if (o.kind == "similarity" && o.spectra.empty() && o.maps.empty())
         throw std::invalid_argument("report similarity needs measured spectra: --spectra A.csv [B.csv ...] (or --maps M.exr)");

@@ -38,6 +38,10 @@ void add_simulate_command(CLI::App& app) {
         else if (!o->boundary.empty())
             throw std::invalid_argument("--boundary '" + o->boundary + "' is not one of: index-matched, fresnel");
         if (o->walks < 100) throw std::invalid_argument("--walks " + std::to_string(o->walks) + " is too few (>= 100)");
+        // A negative --walks wraps to ~1.8e19 in the unsigned option: refuse it by its size.
+        if (o->walks > (1ull << 40))
+            throw std::invalid_argument("--walks " + std::to_string((long long)o->walks) +
+                                        " is out of range: give 100 .. 1099511627776 walks per wavelength");
         ToneSimulation s = simulate_tone(optics, o->p, parse_wavelengths_nm(o->wavelengths), o->walks,
                                          parse_estimator(o->estimator), b, o->seed);
         std::printf("wavelength_nm,R,stderr\n");

@@ -3,6 +3,7 @@
 #include <memory>
 
 #include "commands.h"
+#include "core/output_policy.h"
 #include "core/paths.h"
 #include "inverse/maps_csv.h"
 #include "mlp/train_mlp.h"
@@ -43,6 +44,7 @@ void add_train_mlp_command(CLI::App& app) {
     cmd->callback([o]() {
         const std::string table_path = o->table.empty() ? default_table_path() : o->table;
         const std::string out = o->output.empty() ? mlp_path_for(table_path) : o->output;
+        refuse_output_over_inputs({out}, {table_path});
         o->train.progress = !o->quiet;
         const ForwardMap forward(load_map_table(o->table));
         MlpTrainReport rep;
