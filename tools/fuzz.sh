@@ -6,7 +6,8 @@
 #   bash tools/fuzz.sh all [SECONDS]         every target in turn (never two at once)
 #
 # Targets: table_loader (read_table), config (model + bake TOML), spectra_csv (measured
-# spectra CSV), image_input (the image reader of `skinspace invert IMAGE`: EXR, PNG, JPEG, TIFF). A run starts from tests/fuzz/TARGET/seeds and its regressions/, keeps its
+# spectra CSV), image_input (the image reader of `skinspace invert IMAGE`: EXR, PNG, JPEG, TIFF), maps (the maps EXR
+# read by `reconstruct` / `edit`). A run starts from tests/fuzz/TARGET/seeds and its regressions/, keeps its
 # growing corpus in build-fuzz/corpus/TARGET, writes crashes to build-fuzz/artifacts/TARGET/
 # and its log (final stats: executions, cov, ft) to build-fuzz/logs/TARGET.log.
 # A crash found: fix the library, copy the artifact into tests/fuzz/TARGET/regressions/ (the
@@ -18,7 +19,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build_dir=${FUZZ_BUILD_DIR:-build-fuzz}
-targets=(table_loader config spectra_csv image_input)
+targets=(table_loader config spectra_csv image_input maps)
 
 build() {
   if ! command -v clang++-14 > /dev/null; then

@@ -42,7 +42,9 @@ double env_number(const char* variable, double fallback) {
     return x;
 }
 
-std::string mib(uint64_t bytes) { return std::to_string((bytes + kMiB - 1) / kMiB) + " MiB"; }
+std::string mib(uint64_t bytes) {
+    return bytes < kMiB ? std::to_string(bytes) + " bytes" : std::to_string((bytes + kMiB - 1) / kMiB) + " MiB";
+}
 
 [[noreturn]] void too_large(const std::string& path, InputKind kind, const std::string& size) {
     throw std::runtime_error(path + ": " + std::string(input_kind_name(kind)) + " input " + size +

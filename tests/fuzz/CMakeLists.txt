@@ -1,10 +1,11 @@
 # libFuzzer targets (SKINSPACE_FUZZ=ON, clang; tools/fuzz.sh builds and runs them) or, in a
 # normal build, replays of their seeds and regression inputs as fast CTest tests.
-set(fuzz_targets table_loader config spectra_csv image_input)
+set(fuzz_targets table_loader config spectra_csv image_input maps)
 set(fuzz_lib_table_loader skinspace_table)
 set(fuzz_lib_config skinspace_table)
 set(fuzz_lib_spectra_csv skinspace_color)
 set(fuzz_lib_image_input skinspace_image)
+set(fuzz_lib_maps skinspace_image)
 
 foreach(t ${fuzz_targets})
   if(SKINSPACE_FUZZ)

@@ -1,0 +1,70 @@
+#pragma once
+// Helpers of the file-safety matrix (tests/cli/file_safety_test.cpp, damaged_input_test.cpp):
+// run the CLI measuring its peak RSS, snapshot a directory's files and bytes, list leftovers.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <map>
+#include <string>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "support/cli.h"
+
+namespace skinspace::testing {
+
+struct MeasuredResult : CliResult {
+    long peak_rss_kb = 0;  // of the skinspace process (the shell execs it)
+};
+
+// Runs `env_prefix cli args` through /bin/sh with `exec`, so that wait4's ru_maxrss is the CLI's
+// own peak resident set. stdout / stderr go to files in `scratch_dir`.
+inline MeasuredResult run_measured(const std::string& args, const std::string& scratch_dir,
+                                   const std::string& env_prefix = "") {
+    const std::string out = scratch_dir + "/cli.out", err = scratch_dir + "/cli.err";
+    const std::string cmd = env_prefix + " exec '" + cli_path() + "' " + args + " > '" + out + "' 2> '" + err + "'";
+    MeasuredResult r;
+    const pid_t pid = ::fork();
+    if (pid == 0) {
+        ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+        ::_exit(127);
+    }
+    int status = 0;
+    struct rusage ru {};
+    ::wait4(pid, &status, 0, &ru);
+    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.peak_rss_kb = ru.ru_maxrss;
+    r.out = slurp(out);
+    r.err = slurp(err);
+    std::filesystem::remove(out);
+    std::filesystem::remove(err);
+    return r;
+}
+
+// Every entry of `dir` (recursively; symlinks and nodes not followed) -> its bytes (regular
+// files) or a tag of its type, so a test can say "nothing changed, nothing was added".
+inline std::map<std::string, std::string> snapshot(const std::string& dir) {
+    std::map<std::string, std::string> s;
+    for (const auto& e : std::filesystem::recursive_directory_iterator(dir)) {
+        const auto st = e.symlink_status();
+        const std::string name = std::filesystem::relative(e.path(), dir).string();
+        if (std::filesystem::is_symlink(st)) s[name] = "symlink -> " + std::filesystem::read_symlink(e.path()).string();
+        else if (std::filesystem::is_regular_file(st)) s[name] = slurp(e.path().string());
+        else if (std::filesystem::is_directory(st)) s[name] = "<dir>";
+        else if (std::filesystem::is_character_file(st)) s[name] = "<char device>";
+        else if (std::filesystem::is_fifo(st)) s[name] = "<fifo>";
+        else s[name] = "<other>";
+    }
+    return s;
+}
+
+// The one-line error contract: exit 1, exactly one stderr line, "skinspace: error: " + needle.
+inline void expect_one_line_error(const CliResult& r, const std::string& needle, const std::string& what) {
+    EXPECT_EQ(r.exit_code, 1) << what << "\n" << r.err;
+    EXPECT_EQ(r.err.rfind("skinspace: error: ", 0), 0u) << what << "\n" << r.err;
+    EXPECT_NE(r.err.find(needle), std::string::npos) << what << ": expected '" << needle << "' in: " << r.err;
+    EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << what << ": more than one line: " << r.err;
+}
+
+}  // namespace skinspace::testing
