@@ -96,12 +96,13 @@ void write_through(const OutputTarget& t, const char* data, size_t n) {
     if (!ok) throw std::runtime_error("cannot write '" + t.requested + "': " + std::strerror(err));
 }
 
-std::string spool_path() {
-    static std::atomic<int> counter{0};
+// Write-through spools live in $TMPDIR as "skinspace-spool.tmp.<pid>.<n>" (the temporaries'
+// naming, so a killed run's spool is recognised and removed like any stale temporary).
+std::string spool_base() {
     std::error_code ec;
     std::filesystem::path dir = std::filesystem::temp_directory_path(ec);
     if (ec) dir = "/tmp";
-    return (dir / ("skinspace-spool.tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++))).string();
+    return (dir / "skinspace-spool").string();
 }
 
 }  // namespace
@@ -116,8 +117,9 @@ AtomicOutput::AtomicOutput(std::string path) {
     m_through = t.kind == OutputKind::write_through;
     m_path = m_through ? t.requested : t.path;
     m_fd = t.fd;
-    if (!m_through) remove_stale_temporaries(m_path);
-    m_tmp = m_through ? spool_path() : temporary_path_for(m_path);
+    const std::string base = m_through ? spool_base() : m_path;
+    remove_stale_temporaries(base);
+    m_tmp = temporary_path_for(base);
     m_slot = register_temporary(m_tmp);
 }
 

@@ -40,7 +40,9 @@ void refuse_output_over_inputs(const std::vector<std::string>& outputs, const st
 
 // Removes "<name>.tmp.<pid>.<n>" siblings of `path` (the temporaries of core/atomic_file.h)
 // whose process no longer exists (a run killed by SIGKILL or a power cut). Temporaries of
-// live processes, and any other file, are left alone. Returns how many were removed.
+// live processes, and any other file, are left alone. Returns how many were removed. (A pid is
+// only meaningful on this host: on a file system shared between hosts, one path must have one
+// writer at a time, as bake's output lock ensures for tables.)
 int remove_stale_temporaries(const std::string& path);
 
 }  // namespace skinspace

@@ -35,6 +35,8 @@ public:
         m_default_space = kLinear;
         m_width = m_file.width();
         m_height = m_file.height();
+        m_data = m_file.data_window();
+        m_display = m_file.display_window();
         const auto& names = m_file.channel_names();
         auto has_rgb = [&](const std::string& prefix) {
             return m_file.has_channel(prefix + "R") && m_file.has_channel(prefix + "G") && m_file.has_channel(prefix + "B");
@@ -130,6 +132,7 @@ public:
         // Before any pixel is decoded: the declared size within the limit and within what the
         // file can hold, and the file complete (a JPEG cut short decodes its missing rows as grey).
         check_image_dimensions(path, spec.width, spec.height);
+        m_data = m_display = ExrWindow{0, 0, spec.width - 1, spec.height - 1};
         check_image_integrity(path, format, spec.width, spec.height, spec.nchannels, spec.format.size());
         m_format = m_in->format_name();
         const bool is_float = spec.format.basetype == OIIO::TypeDesc::FLOAT || spec.format.basetype == OIIO::TypeDesc::HALF ||

@@ -22,6 +22,8 @@
 #include <string>
 #include <vector>
 
+#include "image/exr_layers.h"
+
 namespace skinspace {
 
 class RgbImageReader {
@@ -37,8 +39,13 @@ public:
     bool half_exact() const { return m_half_exact; }
     // Reads rows [row0, row0 + rows) into rgb (rows x width x 3 floats, interleaved).
     virtual void read_rows(int row0, int rows, float* rgb) = 0;
+    // Where the pixels sit (EXR data and display windows; other formats: at (0, 0), display =
+    // data), so outputs keep an input's shifted or cropped window.
+    const ExrWindow& data_window() const { return m_data; }
+    const ExrWindow& display_window() const { return m_display; }
 
 protected:
+    ExrWindow m_data, m_display;
     int m_width = 0, m_height = 0;
     std::string m_path, m_format, m_default_space;
     bool m_half_exact = false;

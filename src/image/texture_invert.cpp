@@ -103,7 +103,8 @@ TextureInvertSummary invert_texture(const InverseMap& inverse, const RgbCache* c
     // fit.mask only with a mask (without one every pixel is inverted: a constant layer).
     if (!mask.empty()) channels.push_back({kMaskLayer, true});
     for (const char* n : kUncertaintyLayers) channels.push_back({n, true});
-    ExrWindow window{0, 0, width - 1, height - 1};
+    const ExrWindow window = reader->data_window();  // a shifted or cropped EXR keeps its place
+    exr.display_window = reader->display_window();
     LayeredExrWriter writer(output, window, channels, exr);  // fails early on an unwritable path
 
     const size_t u0 = mask.empty() ? 11 : 12;  // first uncertainty plane

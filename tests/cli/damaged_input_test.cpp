@@ -15,6 +15,7 @@
 #include "image/exr_layers.h"
 #include "image/map_layers.h"
 #include "inverse/rgb_cache.h"
+#include "support/full_disk.h"
 #include "support/safety.h"
 #include "support/temp_dir.h"
 #include "table/table_io.h"
@@ -148,7 +149,7 @@ TEST_F(DamagedInput, ImageHeadersThatLieAboutTheirSizeAreRefusedBeforeDecoding) 
         std::ofstream(f("c.exr"), std::ios::binary) << s;
     }
     const auto before = snapshot(m_dir.path().string());
-    for (const std::string& name : {"a.png", "b.png", "c.exr"}) {
+    for (const char* name : {"a.png", "b.png", "c.exr"}) {
         const auto r = cli("invert " + q(f(name)) + " -o " + q(f("m.exr")));
         EXPECT_EQ(r.exit_code, 1) << name << ": " << r.err;
         EXPECT_EQ(r.err.rfind("skinspace: error: ", 0), 0u) << r.err;
@@ -240,6 +241,34 @@ TEST_F(DamagedInput, BakesThatCannotSucceedFailBeforeAnyWork) {
     for (const auto& [args, needle] : cases) expect_one_line_error(run_measured(args, m_dir.path().string()), needle, args);
     expect_unchanged(before, "refused bakes");  // no checkpoint folder, table or lock file left
     ::close(lock);
+}
+
+TEST_F(DamagedInput, PreviewsOnAFullDiskFailTheRunAndLeaveNeitherPreviewsNorMaps) {
+    write_8bit(f("x.png"), 48, 48);
+    testing::TinyTmpfs disk(m_dir.path() / "previews", 12 * 1024);  // a few previews fit, not all
+    if (!disk.ok()) GTEST_SKIP() << "mounting a tmpfs needs root";
+    const auto r = cli("invert -q " + q(f("x.png")) + " -o " + q(f("m.exr")) + " --previews " + q(f("previews")));
+    EXPECT_EQ(r.exit_code, 1) << r.err;
+    EXPECT_NE(r.err.find("skinspace: error: cannot write '"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(f("m.exr")));
+    EXPECT_TRUE(fs::is_empty(f("previews"))) << "previews left on the full disk";
+}
+
+TEST_F(DamagedInput, AShiftedExrDataWindowIsKeptByInvert) {
+    std::vector<float> v(12, 0.3f);
+    ExrWriteOptions o;
+    o.display_window = {0, 0, 99, 99};
+    {
+        LayeredExrWriter w(f("shifted.exr"), {10, 20, 13, 22}, {{"R", true}, {"G", true}, {"B", true}}, o);
+        w.write_rows(3, {v.data(), v.data(), v.data()});
+        w.commit();
+    }
+    ASSERT_EQ(cli("invert -q " + q(f("shifted.exr")) + " -o " + q(f("m.exr"))).exit_code, 0);
+    LayeredExrReader maps(f("m.exr"));
+    EXPECT_EQ(maps.data_window().min_x, 10);
+    EXPECT_EQ(maps.data_window().min_y, 20);
+    EXPECT_EQ(maps.data_window().max_x, 13);
+    EXPECT_EQ(maps.display_window().max_y, 99);
 }
 
 }  // namespace

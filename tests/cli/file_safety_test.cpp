@@ -243,5 +243,24 @@ TEST_F(FileSafety, SimulateRefusesANegativeWalkCount) {
                           "--walks -1 is out of range", "--walks -1");
 }
 
+TEST_F(FileSafety, ForwardSpectrumIsWrittenInBlocksWithOneHeader) {
+    std::string big = "melanin,eumelanin_ratio,blood,oxygenation,thickness_um\n";
+    for (int i = 0; i < 5000; ++i) big += std::to_string(0.01 + 0.0001 * i) + ",0.7,0.02,0.75,100\n";  // > 1 block
+    std::ofstream(f("big.csv")) << big;
+    const auto r = cli("forward --spectrum --table " + q(s_table) + " --params-csv " + q(f("big.csv")) + " -o " + q(f("o.csv")));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    std::ifstream in(f("o.csv"));
+    std::string header, line;
+    std::getline(in, header);
+    const auto commas = std::count(header.begin(), header.end(), ',');
+    int rows = 0;
+    while (std::getline(in, line)) {
+        ++rows;
+        ASSERT_EQ(std::count(line.begin(), line.end(), ','), commas) << "row " << rows;
+        ASSERT_NE(line.rfind("melanin", 0), 0u) << "a second header at row " << rows;
+    }
+    EXPECT_EQ(rows, 5000);
+}
+
 }  // namespace
 }  // namespace skinspace

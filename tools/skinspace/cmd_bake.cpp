@@ -6,6 +6,7 @@
 #include "commands.h"
 #include "core/output_policy.h"
 #include "core/format.h"
+#include "core/input_limits.h"
 #include "core/paths.h"
 #include "core/resources.h"
 #include "table/bake.h"
@@ -104,6 +105,7 @@ void add_merge_command(CLI::App& app) {
     cmd->add_option("-o,--output", o->output, "output table (.h5)")->required();
     cmd->callback([o]() {
         refuse_output_over_inputs({o->output}, o->shards);
+        for (const std::string& shard : o->shards) check_input_file(shard, InputKind::table);  // bounded, no FIFO hang
         merge_shards(o->shards, o->output);
     });
 }

@@ -3,6 +3,7 @@
 #include "core/output_policy.h"
 #include "core/atomic_file.h"
 #include "forward/forward_map.h"
+#include "inverse/forward_csv_stream.h"
 #include "inverse/maps_csv.h"
 #include "color/cielab.h"
 #include "color/srgb.h"
@@ -44,7 +45,7 @@ void add_forward_command(CLI::App& app) {
         ParamsCsv in = read_params_csv(o->params_csv);
         ForwardMap forward(load_map_table(o->table));
         if (o->method == "table") {
-            write_file_atomically(o->output, forward_csv(forward, in, o->spectrum));
+            write_forward_csv(forward, in, o->spectrum, o->output);  // in blocks of rows: memory bounded
             return;
         }
         const SkinMlp mlp = SkinMlp::load(o->mlp.empty() ? mlp_path_for(table_path) : o->mlp, &forward.table());

@@ -1,4 +1,5 @@
 // skinspace invert: RGB albedo (an image, or a CSV of colours) -> skin parameters + occlusion.
+#include <algorithm>
 #include <cstdio>
 #include <stdexcept>
 
@@ -8,6 +9,7 @@
 #include "commands.h"
 #include "core/output_policy.h"
 #include "core/atomic_file.h"
+#include "core/resources.h"
 #include "image/exr_layers.h"
 #include "image/previews.h"
 #include "image/rgb_reader.h"
@@ -74,7 +76,7 @@ void add_invert_command(CLI::App& app) {
     cmd->add_flag("--float", o->full_float,
                   "image mode: store params.* as FLOAT (default HALF: relative step 4.9e-4, far below the "
                   "inversion's uncertainty, and faster to write)");
-    cmd->add_option("--strip-rows", o->strip_rows, "image mode: rows per streamed strip (memory ~0.3 KB x width x rows)")
+    cmd->add_option("--strip-rows", o->strip_rows, "image mode: rows per streamed strip (memory ~0.5 KB x width x rows, checked against the machine's)")
         ->check(CLI::Range(1, 1 << 20));
     cmd->add_option("--unoccluded-prior", o->unoccluded,
                     "the prior that splits darkening between melanin and occlusion: the probability that a colour "
@@ -152,7 +154,15 @@ void add_invert_command(CLI::App& app) {
         opt.exr.zip_level = o->zip_level;
         opt.half_params = !o->full_float;
         // Open the input first: a bad image fails before the table and cache are loaded.
-        check_rgb_image(o->image, o->layer);
+        {
+            const auto probe = open_rgb_image(o->image, o->layer);
+            // A strip costs ~470 bytes a pixel (measured: --strip-rows 1048576 on 4096^2, 7.9 GB).
+            const double strip_px = double(probe->width()) * double(std::min(o->strip_rows, probe->height()));
+            check_memory_budget(uint64_t(strip_px * 512.0),
+                                "--strip-rows " + std::to_string(o->strip_rows) + " on an image " +
+                                    std::to_string(probe->width()) + " pixels wide",
+                                "lower --strip-rows (default 64)", false);
+        }
         InverseMap inverse(std::make_shared<const ForwardMap>(load_map_table(o->table)), inverse_options);
         std::unique_ptr<SkinMlp> mlp;
         if (method == "mlp") {

@@ -1,0 +1,48 @@
+#include "inverse/forward_csv_stream.h"
+
+#include <algorithm>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <stdexcept>
+
+#include "core/atomic_file.h"
+
+namespace skinspace {
+namespace {
+
+// Rows [b, e) of `in` as a ParamsCsv of their own (forward_csv formats whole tables).
+ParamsCsv slice(const ParamsCsv& in, size_t b, size_t e) {
+    ParamsCsv s;
+    s.table.path = in.table.path;
+    s.table.names = in.table.names;
+    s.table.x.assign(in.table.x.begin() + long(b), in.table.x.begin() + long(e));
+    for (const auto& c : in.table.columns) s.table.columns.emplace_back(c.begin() + long(b), c.begin() + long(e));
+    s.params.assign(in.params.begin() + long(b), in.params.begin() + long(e));
+    s.occlusion.assign(in.occlusion.begin() + long(b), in.occlusion.begin() + long(e));
+    s.has_occlusion = in.has_occlusion;
+    return s;
+}
+
+}  // namespace
+
+void write_forward_csv(const ForwardMap& forward, const ParamsCsv& in, bool spectra, const std::string& output) {
+    write_atomically(output, [&](const std::string& tmp) {
+        FILE* f = std::fopen(tmp.c_str(), "wb");
+        if (!f) throw std::runtime_error("cannot write '" + output + "': " + std::strerror(errno));
+        bool ok = true;
+        const size_t n = in.params.size();
+        for (size_t b = 0; ok && (b < n || b == 0); b += kForwardCsvRows) {
+            const size_t e = std::min(n, b + kForwardCsvRows);
+            std::string text = forward_csv(forward, slice(in, b, e), spectra);
+            if (b > 0) text.erase(0, text.find('\n') + 1);  // the header once
+            ok = std::fwrite(text.data(), 1, text.size(), f) == text.size();
+            if (n == 0) break;
+        }
+        const int err = errno;
+        if (std::fclose(f) != 0 || !ok)
+            throw std::runtime_error("cannot write '" + output + "': " + std::strerror(err) + " (disk full?)");
+    });
+}
+
+}  // namespace skinspace
