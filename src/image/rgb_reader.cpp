@@ -23,6 +23,14 @@ namespace {
 constexpr const char* kLinear = "Linear Rec.709 (sRGB)";
 constexpr const char* kTexture = "sRGB - Texture";
 
+// OpenImageIO joins several errors with newlines; an error is one line (main prints it after
+// "skinspace: error: "), so they are joined with "; ".
+std::string one_line(std::string s) {
+    while (!s.empty() && (s.back() == '\n' || s.back() == '\r')) s.pop_back();
+    for (size_t i = 0; (i = s.find('\n', i)) != std::string::npos;) s.replace(i, 1, "; ");
+    return s;
+}
+
 void require_readable(const std::string& path) {
     check_input_file(path, InputKind::image);  // regular and bounded; never opens a FIFO
 }
@@ -119,8 +127,8 @@ public:
         if (!m_in) throw std::runtime_error("cannot read image '" + path + "': this build has no " + format + " reader");
         OIIO::ImageSpec spec_read;
         if (!m_in->open(path, spec_read, config)) {
-            std::string why = m_in->geterror();
-            if (why.empty()) why = OIIO::geterror();
+            std::string why = one_line(m_in->geterror());
+            if (why.empty()) why = one_line(OIIO::geterror());
             m_in.reset();
             throw std::runtime_error("cannot read image '" + path + "' as " + format + ": " +
                                      (why.empty() ? "damaged file or another format than its extension says" : why));
@@ -159,7 +167,7 @@ public:
         const bool ok = m_in->read_scanlines(0, 0, spec.y + row0, spec.y + row0 + rows, 0, 0, channels,
                                              OIIO::TypeDesc::FLOAT, out);
         if (!ok || m_in->has_error()) {
-            std::string why = m_in->geterror();
+            std::string why = one_line(m_in->geterror());
             throw std::runtime_error("cannot read image '" + m_path + "' rows " + std::to_string(row0) + ".." +
                                      std::to_string(row0 + rows - 1) + ": " + (why.empty() ? "read failed" : why) +
                                      " (truncated or damaged file?)");

@@ -114,11 +114,14 @@ TEST_F(DamagedInput, TruncatedJpegAndPngAreErrorsNotGreyRows) {
     write_8bit(f("face.png"), 64, 64);
     ASSERT_EQ(cli("invert " + q(f("face.jpg")) + " -o " + q(f("ok.exr")) + " -q").exit_code, 0);
     fs::remove(f("ok.exr"));
+    fs::copy_file(f("face.jpg"), f("head.jpg"));
+    fs::resize_file(f("head.jpg"), 330);  // inside its header: OpenImageIO reports two errors
     cut_in_half(f("face.jpg"));
     cut_in_half(f("face.png"));
     const auto before = snapshot(m_dir.path().string());
     expect_one_line_error(cli("invert " + q(f("face.jpg")) + " -o " + q(f("m.exr"))), "truncated JPEG", "half a JPEG");
     expect_one_line_error(cli("invert " + q(f("face.png")) + " -o " + q(f("m.exr"))), "truncated PNG", "half a PNG");
+    expect_one_line_error(cli("invert " + q(f("head.jpg")) + " -o " + q(f("m.exr"))), "cannot read image", "JPEG header");
     expect_unchanged(before, "truncated images");
 }
 
