@@ -12,7 +12,9 @@
 
 #include <OpenImageIO/imageio.h>
 
+#include "core/input_limits.h"
 #include "image/exr_layers.h"
+#include "image/image_integrity.h"
 
 namespace skinspace {
 
@@ -21,9 +23,16 @@ namespace {
 constexpr const char* kLinear = kWorkingColorSpace;
 constexpr const char* kTexture = "sRGB - Texture";
 
+// OpenImageIO joins several errors with newlines; an error is one line (main prints it after
+// "skinspace: error: "), so they are joined with "; ".
+std::string one_line(std::string s) {
+    while (!s.empty() && (s.back() == '\n' || s.back() == '\r')) s.pop_back();
+    for (size_t i = 0; (i = s.find('\n', i)) != std::string::npos;) s.replace(i, 1, "; ");
+    return s;
+}
+
 void require_readable(const std::string& path) {
-    std::ifstream f(path, std::ios::binary);
-    if (!f) throw std::runtime_error("cannot read image '" + path + "': " + std::strerror(errno));
+    check_input_file(path, InputKind::image);  // regular and bounded; never opens a FIFO
 }
 
 class ExrRgbReader final : public RgbImageReader {
@@ -34,6 +43,8 @@ public:
         m_default_space = kLinear;
         m_width = m_file.width();
         m_height = m_file.height();
+        m_data = m_file.data_window();
+        m_display = m_file.display_window();
         const auto& names = m_file.channel_names();
         auto has_rgb = [&](const std::string& prefix) {
             return m_file.has_channel(prefix + "R") && m_file.has_channel(prefix + "G") && m_file.has_channel(prefix + "B");
@@ -116,8 +127,8 @@ public:
         if (!m_in) throw std::runtime_error("cannot read image '" + path + "': this build has no " + format + " reader");
         OIIO::ImageSpec spec_read;
         if (!m_in->open(path, spec_read, config)) {
-            std::string why = m_in->geterror();
-            if (why.empty()) why = OIIO::geterror();
+            std::string why = one_line(m_in->geterror());
+            if (why.empty()) why = one_line(OIIO::geterror());
             m_in.reset();
             throw std::runtime_error("cannot read image '" + path + "' as " + format + ": " +
                                      (why.empty() ? "damaged file or another format than its extension says" : why));
@@ -126,6 +137,11 @@ public:
         m_width = spec.width;
         m_height = spec.height;
         m_channels = spec.nchannels;
+        // Before any pixel is decoded: the declared size within the limit and within what the
+        // file can hold, and the file complete (a JPEG cut short decodes its missing rows as grey).
+        check_image_dimensions(path, spec.width, spec.height);
+        m_data = m_display = ExrWindow{0, 0, spec.width - 1, spec.height - 1};
+        check_image_integrity(path, format, spec.width, spec.height, spec.nchannels, spec.format.size());
         m_format = m_in->format_name();
         const bool is_float = spec.format.basetype == OIIO::TypeDesc::FLOAT || spec.format.basetype == OIIO::TypeDesc::HALF ||
                               spec.format.basetype == OIIO::TypeDesc::DOUBLE;
@@ -146,8 +162,12 @@ public:
     // Reads rows into `out` with `channels` floats per pixel (channels 0 .. channels - 1).
     void read_channels(int row0, int rows, int channels, float* out) {
         const OIIO::ImageSpec& spec = m_in->spec();
-        if (!m_in->read_scanlines(0, 0, spec.y + row0, spec.y + row0 + rows, 0, 0, channels, OIIO::TypeDesc::FLOAT, out)) {
-            std::string why = m_in->geterror();
+        // A reader that recovers from damage (libjpeg fills missing rows) still reports it as
+        // an error or warning: both fail the read, so a damaged file is never inverted.
+        const bool ok = m_in->read_scanlines(0, 0, spec.y + row0, spec.y + row0 + rows, 0, 0, channels,
+                                             OIIO::TypeDesc::FLOAT, out);
+        if (!ok || m_in->has_error()) {
+            std::string why = one_line(m_in->geterror());
             throw std::runtime_error("cannot read image '" + m_path + "' rows " + std::to_string(row0) + ".." +
                                      std::to_string(row0 + rows - 1) + ": " + (why.empty() ? "read failed" : why) +
                                      " (truncated or damaged file?)");

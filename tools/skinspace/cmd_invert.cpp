@@ -1,4 +1,5 @@
 // skinspace invert: RGB albedo (an image, or a CSV of colours) -> skin parameters + occlusion.
+#include <algorithm>
 #include <cstdio>
 #include <stdexcept>
 
@@ -6,13 +7,16 @@
 
 #include "color/ocio_convert.h"
 #include "commands.h"
+#include "core/output_policy.h"
 #include "core/atomic_file.h"
+#include "core/resources.h"
 #include "image/exr_layers.h"
 #include "image/previews.h"
 #include "image/rgb_reader.h"
 #include "core/paths.h"
 #include "image/texture_invert.h"
 #include "inverse/maps_csv.h"
+#include "mlp/skin_mlp.h"
 
 namespace skinspace::cli {
 
@@ -33,7 +37,7 @@ void add_invert_command(CLI::App& app) {
         "RGB albedo -> skin parameters and occlusion o (rgb = o * albedo(parameters)).\n"
         "Image mode: `skinspace invert IMAGE -o maps.exr`: EXR (half/float, any layer), PNG, JPEG, TIFF; "
         "writes one multi-layer EXR (albedo.R/G/B in linear Rec.709, params.*, fit.residual_de00, fit.in_gamut, "
-        "fit.mask, uncertainty.*), lossless, streamed in strips.\n"
+        "fit.mask (with --mask), uncertainty.*), lossless, streamed in strips.\n"
         "CSV mode: `skinspace invert --rgb-csv C.csv -o P.csv`: columns r,g,b -> r,g,b, melanin, eumelanin_ratio, "
         "blood, oxygenation, thickness_um, occlusion, residual_de00 (CIEDE2000 of the fit), in_gamut (1 = explained "
         "within 1 dE00), uncertainty_<name> (spread among colours within ~1 dE00, natural units).");
@@ -72,7 +76,7 @@ void add_invert_command(CLI::App& app) {
     cmd->add_flag("--float", o->full_float,
                   "image mode: store params.* as FLOAT (default HALF: relative step 4.9e-4, far below the "
                   "inversion's uncertainty, and faster to write)");
-    cmd->add_option("--strip-rows", o->strip_rows, "image mode: rows per streamed strip (memory ~0.3 KB x width x rows)")
+    cmd->add_option("--strip-rows", o->strip_rows, "image mode: rows per streamed strip (memory ~0.5 KB x width x rows, checked against the machine's)")
         ->check(CLI::Range(1, 1 << 20));
     cmd->add_option("--unoccluded-prior", o->unoccluded,
                     "the prior that splits darkening between melanin and occlusion: the probability that a colour "
@@ -96,6 +100,14 @@ void add_invert_command(CLI::App& app) {
         setup.table_path = o->table;
         setup.mlp_path = o->mlp;
         setup.refine = parse_refine(o->refine);
+        {
+            // Before any work: -o naming an input would destroy it (an image, table, cache, weights).
+            const std::string table_path = o->table.empty() ? default_table_path() : o->table;
+            const std::string mlp_path = o->mlp.empty() ? mlp_path_for(table_path) : o->mlp;
+            refuse_output_over_inputs({o->output},
+                                      {o->image, o->rgb_csv, o->mask, table_path, cache_path_for(table_path), mlp_path});
+        }
+        if (!o->previews.empty()) prepare_previews_dir(o->previews);
         if (o->refine != "untrusted" && method != InverseMethod::cache && method != InverseMethod::mlp)
             throw std::invalid_argument("--refine applies to --method cache and mlp only");
         setup.inverse.posterior.unoccluded_fraction = o->unoccluded;
@@ -131,7 +143,15 @@ void add_invert_command(CLI::App& app) {
         opt.exr.zip_level = o->zip_level;
         opt.half_params = !o->full_float;
         // Open the input first: a bad image fails before the table and cache are loaded.
-        check_rgb_image(o->image, o->layer);
+        {
+            const auto probe = open_rgb_image(o->image, o->layer);
+            // A strip costs ~470 bytes a pixel (measured: --strip-rows 1048576 on 4096^2, 7.9 GB).
+            const double strip_px = double(probe->width()) * double(std::min(o->strip_rows, probe->height()));
+            check_memory_budget(uint64_t(strip_px * 512.0),
+                                "--strip-rows " + std::to_string(o->strip_rows) + " on an image " +
+                                    std::to_string(probe->width()) + " pixels wide",
+                                "lower --strip-rows (default 64)", false);
+        }
         const auto inverter = make_inverter(setup);
         const TextureInvertSummary s = invert_texture(*inverter, o->image, o->output, opt);
         if (!o->quiet)
@@ -146,7 +166,14 @@ void add_invert_command(CLI::App& app) {
                          s.residual_median_de00, s.residual_p99_de00, (unsigned long long)s.non_finite,
                          (unsigned long long)s.non_positive, s.seconds_read, s.seconds_convert, s.seconds_invert,
                          s.seconds_write);
-        if (!o->previews.empty()) write_map_previews(o->output, o->previews);
+        if (o->previews.empty()) return;
+        try {
+            write_map_previews(o->output, o->previews);
+        } catch (...) {
+            // Previews are part of the output: without them the run failed, so it leaves nothing.
+            if (resolve_output(o->output).kind == OutputKind::replace_atomically) std::remove(o->output.c_str());
+            throw;
+        }
     });
 }
 
