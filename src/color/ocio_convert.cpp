@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <stdexcept>
 
+#include "color/ocio_configs.h"
 #include "core/paths.h"
 
 namespace OCIO = OCIO_NAMESPACE;
@@ -21,7 +22,7 @@ std::string default_ocio_config_path() { return config_dir() + "/ocio/config.oci
 
 ColorSpaceConverter::ColorSpaceConverter(const std::string& config_path)
     : m_impl(std::make_unique<Impl>()),
-      m_config_path(config_path.empty() ? default_ocio_config_path() : config_path) {
+      m_config_path(resolve_ocio_config(config_path)) {
     try {
         m_impl->config = OCIO::Config::CreateFromFile(m_config_path.c_str());
         m_impl->config->validate();

@@ -2,7 +2,7 @@
 // ColorSpaceConverter: converts float RGB / RGBA pixel buffers between named colour spaces of an
 // OpenColorIO config (OCIO 2.1+), in place, on the CPU.
 //
-// Config: an explicit path, else the shipped config/ocio/config.ocio (default_ocio_config_path()).
+// Config: an explicit path or a name of color/ocio_configs.h ("aces-cg"), else the shipped config/ocio/config.ocio (default_ocio_config_path()).
 // from_environment() opens $OCIO instead, for studios that bring their own config. Colour space
 // names are the config's names or aliases, e.g. "sRGB - Texture", "Linear Rec.709 (sRGB)"
 // (the skinspace working space), "ACEScg", "ACES2065-1", "CIE XYZ-D65", "Display P3".

@@ -108,7 +108,12 @@ LayeredExrWriter::LayeredExrWriter(const std::string& path, const ExrWindow& dat
     header.compression() = parse_compression(options.compression);
     header.zipCompressionLevel() = std::clamp(options.zip_level, 1, 9);
     for (const auto& c : m_channels) header.channels().insert(c.name, Imf::Channel(c.half ? Imf::HALF : Imf::FLOAT));
-    Imf::addChromaticities(header, Imf::Chromaticities());  // Rec.709 primaries, D65 white
+    Imf::Chromaticities chroma;  // Rec.709 primaries, D65 white unless given
+    if (options.chromaticities.size() == 8) {
+        const auto& c = options.chromaticities;
+        chroma = Imf::Chromaticities({c[0], c[1]}, {c[2], c[3]}, {c[4], c[5]}, {c[6], c[7]});
+    }
+    Imf::addChromaticities(header, chroma);
     header.insert("colorSpace", Imf::StringAttribute(options.color_space));
     for (const auto& [k, v] : options.attributes) header.insert(k, Imf::StringAttribute(v));
     try {

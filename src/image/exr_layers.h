@@ -49,6 +49,8 @@ struct ExrWriteOptions {
     int zip_level = 4;                // 1 (fast) .. 9 (small), for zip / zips
     ExrWindow display_window;         // default: the data window
     std::string color_space = "Linear Rec.709 (sRGB)";
+    // chromaticities attribute: rx ry gx gy bx by wx wy (CIE 1931 xy); empty = Rec.709 / D65.
+    std::vector<float> chromaticities;
     std::map<std::string, std::string> attributes;  // extra string attributes
 };
 

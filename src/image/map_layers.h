@@ -26,6 +26,8 @@ inline constexpr const char* kInGamutLayer = "fit.in_gamut";        // 1 / 0
 inline constexpr const char* kMaskLayer = "fit.mask";
 // The input albedo in the working space (linear Rec.709 / sRGB primaries, D65).
 inline constexpr std::array<const char*, 3> kAlbedoLayers = {"albedo.R", "albedo.G", "albedo.B"};
+// The same albedo as the file's default layer (what OpenCV and viewers show).
+inline constexpr std::array<const char*, 3> kDefaultRgbLayers = {"R", "G", "B"};
 
 // Attribute names (EXR string attributes).
 inline constexpr const char* kAttrSource = "skinspace:source";             // input image path

@@ -109,7 +109,7 @@ void write_map_previews(const std::string& maps_exr, const std::string& dir) {
     const int out_w = pw + margin + bar_w + margin + label_w, out_h = std::max(ph, 7 * scale * 4);
     std::vector<float> row(static_cast<size_t>(w));
     for (const std::string& name : in.channel_names()) {
-        if (name.rfind("albedo.", 0) == 0) continue;  // colour, not a map
+        if (name.rfind("albedo.", 0) == 0 || name == "R" || name == "G" || name == "B") continue;  // colour, not a map
         std::vector<float> v(size_t(pw) * size_t(ph));
         for (int y = 0; y < ph; ++y) {
             in.read_rows(y * step, 1, {name}, {row.data()});

@@ -59,7 +59,7 @@ namespace {
 
 std::string band_name(double nm) {
     std::ostringstream s;
-    s << "band." << format_number(nm) << "nm.Y";
+    s << "band_" << format_number(nm) << "nm.Y";  // two parts: layer band_850nm, channel Y
     return s.str();
 }
 
@@ -84,7 +84,7 @@ void reconstruct_albedo(const ForwardMap& forward, const std::string& maps_path,
     std::vector<ExrChannelSpec> channels = {{"R"}, {"G"}, {"B"}};
     for (double b : options.bands_nm) channels.push_back({band_name(b)});
     for (const auto& m : lights)
-        for (const char* c : {".R", ".G", ".B"}) channels.push_back({m.illuminant_name() + c});
+        for (const char* c : {".R", ".G", ".B"}) channels.push_back({"render_" + m.illuminant_name() + c});
     ExrWriteOptions exr = options.exr;
     exr.color_space = convert.source_name();  // the output space (the converter's "source" side)
     exr.display_window = in.display_window();

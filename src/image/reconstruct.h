@@ -7,13 +7,14 @@
 //                           inverting and reconstructing gives the input back) or albedo(params)
 //                           (occlusion remove: de-lit), in `color_space` (OCIO; default the
 //                           working linear Rec.709);
-//   band.<nm>nm.Y           reflectance at each requested wavelength (linear interpolation of
-//                           the table spectrum; o applied as for RGB), e.g. band.850nm.Y;
-//   <illuminant>.R/G/B      the same albedo lit by another CIE illuminant (XYZ under it, white
+//   band_<nm>nm.Y           reflectance at each requested wavelength (linear interpolation of
+//                           the table spectrum; o applied as for RGB), e.g. band_850nm.Y;
+//   render_<illuminant>.R/G/B  the same albedo lit by another CIE illuminant (XYZ under it, white
 //                           Y = 1, then the working-space matrix without chromatic adaptation:
 //                           the light's colour shows), converted like R, G, B.
 // Pixels the inversion excluded (fit.mask 0) keep their albedo.R/G/B, converted; their bands
-// and illuminant renders are 0.
+// and illuminant renders are 0. Layer names have two parts (layer.channel), so channel-grouping
+// readers (Nuke, OIIO) see one layer per band and render, none clashing with A (alpha).
 // Streams in strips like invert_texture; output atomic. Throws naming the file or the bad
 // option (band outside the table's wavelengths, unknown illuminant listing the valid names).
 #include <string>

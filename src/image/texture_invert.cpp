@@ -14,6 +14,7 @@
 #include "core/paths.h"
 #include "core/progress.h"
 #include "image/cache_texture.h"
+#include "image/color_tags.h"
 #include "image/map_layers.h"
 #include "image/rgb_reader.h"
 #include "image/working_space.h"
@@ -78,8 +79,9 @@ TextureInvertSummary invert_texture(const InverseMap& inverse, const RgbCache* c
     s.height = height;
     s.pixels = uint64_t(width) * uint64_t(height);
 
-    WorkingSpaceConverter convert(options.ocio_config,
-                                  options.color_space.empty() ? reader->default_color_space() : options.color_space);
+    // The file's own colour tags decide when the user names no space (color_tags.h).
+    const InputColorConverter convert(input, options.color_space, options.ocio_config, reader->default_color_space(),
+                                      &s.color_warning);
     s.source_color_space = convert.source_name();
 
     std::vector<float> mask;
@@ -103,6 +105,9 @@ TextureInvertSummary invert_texture(const InverseMap& inverse, const RgbCache* c
     // fit.mask only with a mask (without one every pixel is inverted: a constant layer).
     if (!mask.empty()) channels.push_back({kMaskLayer, true});
     for (const char* n : kUncertaintyLayers) channels.push_back({n, true});
+    // The albedo again as the default R, G, B layer, last, so that any EXR reader (OpenCV, a
+    // viewer) shows the face; it is written from the albedo planes, not copied.
+    for (const char* n : kDefaultRgbLayers) channels.push_back({n, channels[0].half});
     ExrWindow window{0, 0, width - 1, height - 1};
     LayeredExrWriter writer(output, window, channels, exr);  // fails early on an unwritable path
 
@@ -112,9 +117,11 @@ TextureInvertSummary invert_texture(const InverseMap& inverse, const RgbCache* c
     std::vector<float> rgb(3 * strip_px), todo_rgb(3 * strip_px);
     std::vector<uint32_t> todo_idx(strip_px);
     std::vector<InverseResult> results(strip_px);
-    std::vector<std::vector<float>> planes(channels.size(), std::vector<float>(strip_px));
+    const size_t n_planes = channels.size() - kDefaultRgbLayers.size();
+    std::vector<std::vector<float>> planes(n_planes, std::vector<float>(strip_px));
     std::vector<const float*> plane_ptr(channels.size());
-    for (size_t c = 0; c < channels.size(); ++c) plane_ptr[c] = planes[c].data();
+    for (size_t c = 0; c < n_planes; ++c) plane_ptr[c] = planes[c].data();
+    for (size_t c = 0; c < kDefaultRgbLayers.size(); ++c) plane_ptr[n_planes + c] = planes[c].data();
     ResidualHistogram hist;
     Progress progress("invert " + input, height, "rows", options.progress, 5.0);
 
@@ -149,7 +156,7 @@ TextureInvertSummary invert_texture(const InverseMap& inverse, const RgbCache* c
             const size_t i = size_t(ii);
             for (size_t c = 0; c < 3; ++c) planes[c][i] = rgb[3 * i + c];
             if (!mask.empty())
-                for (size_t c = 3; c < channels.size(); ++c) planes[c][i] = 0.0f;
+                for (size_t c = 3; c < n_planes; ++c) planes[c][i] = 0.0f;
         }
 #pragma omp parallel for schedule(static) reduction(+ : in_gamut, non_finite, non_positive)
         for (long jj = 0; jj < long(m); ++jj) {

@@ -64,6 +64,7 @@ struct TextureInvertOptions {
 struct TextureInvertSummary {
     int width = 0, height = 0;
     std::string source_color_space;
+    std::string color_warning;  // the input's colour tag disagrees with --colorspace, or is unknown
     uint64_t pixels = 0, inverted = 0, in_gamut = 0;
     uint64_t non_finite = 0, non_positive = 0;  // bad input pixels (flagged, in_gamut 0)
     CacheTextureStats cache;                    // method cache: lookups taken, refined, missed

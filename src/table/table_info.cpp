@@ -37,6 +37,7 @@ TableInfo inspect_table(const std::string& path) {
     info.path = path;
     std::error_code ec;
     info.file_bytes = std::filesystem::file_size(path, ec);
+    if (ec) info.file_bytes = 0;  // file_size returns uintmax_t(-1) on error
     try {
         info.table = read_table(path);
         info.intact = true;

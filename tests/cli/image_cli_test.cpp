@@ -119,7 +119,7 @@ TEST_F(ImageCli, InvertReconstructEditWriteLayeredExrsThatOpenExrToolsRead) {
     r = cli("reconstruct " + q(maps) + " -o " + q(m_dir.file("albedo.exr")) + " --bands 850,940 --illuminant A,FL11 -q");
     ASSERT_EQ(r.exit_code, 0) << r.err;
     LayeredExrReader back(m_dir.file("albedo.exr"));
-    for (const char* c : {"R", "G", "B", "band.850nm.Y", "band.940nm.Y", "A.R", "FL11.B"}) EXPECT_TRUE(back.has_channel(c)) << c;
+    for (const char* c : {"R", "G", "B", "band_850nm.Y", "band_940nm.Y", "render_A.R", "render_FL11.B"}) EXPECT_TRUE(back.has_channel(c)) << c;
     r = cli("edit " + q(maps) + " -o " + q(m_dir.file("tan.exr")) + " --preset tan --blood +0.01");
     ASSERT_EQ(r.exit_code, 0) << r.err;
     EXPECT_NE(LayeredExrReader(m_dir.file("tan.exr")).attribute(kAttrEdits).find("preset tan"), std::string::npos);

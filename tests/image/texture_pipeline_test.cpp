@@ -227,8 +227,8 @@ TEST(TexturePipeline, MaskedOutPixelsPassThroughAndBandsAndLightsMatchTheSpectra
     // Bands and the illuminant-A render against the double reference path: spectrum(),
     // linear interpolation at the band, a ColorMatcher under A. The batch path is float
     // (forward_map.h: within 1e-5 relative), the maps HALF: 2e-3 relative covers both.
-    const auto b850 = read_channel(back, "band.850nm.Y"), b941 = read_channel(back, "band.941nm.Y");
-    const auto ar = read_channel(back, "A.R"), ag = read_channel(back, "A.G"), ab = read_channel(back, "A.B");
+    const auto b850 = read_channel(back, "band_850nm.Y"), b941 = read_channel(back, "band_941nm.Y");
+    const auto ar = read_channel(back, "render_A.R"), ag = read_channel(back, "render_A.G"), ab = read_channel(back, "render_A.B");
     const auto occ = read_channel(maps, kOcclusionLayer);
     std::vector<std::vector<float>> p;
     for (const char* name : kParamLayers) p.push_back(read_channel(maps, name));

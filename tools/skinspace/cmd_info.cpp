@@ -1,5 +1,7 @@
 // skinspace info: what a table holds and whether it is intact.
 #include <cstdio>
+#include <filesystem>
+#include <stdexcept>
 
 #include "commands.h"
 #include "core/paths.h"
@@ -18,6 +20,10 @@ void add_info_command(CLI::App& app) {
     cmd->add_flag("--json", o->json, "machine-readable JSON on stdout");
     cmd->callback([o]() {
         std::string path = o->table.empty() ? default_table_path() : o->table;
+        std::error_code ec;
+        if (!std::filesystem::exists(path, ec))
+            throw std::runtime_error("table '" + path + "' does not exist (bake one with `skinspace bake`, or give the "
+                                     "path of an existing .h5)");
         TableInfo info = inspect_table(path);
         std::fputs((o->json ? table_info_json(info) : table_info_text(info)).c_str(), stdout);
         if (!info.intact) throw std::runtime_error(info.problem);

@@ -1,4 +1,5 @@
 // skinspace invert: RGB albedo (an image, or a CSV of colours) -> skin parameters + occlusion.
+#include <chrono>
 #include <cstdio>
 #include <stdexcept>
 
@@ -13,6 +14,9 @@
 #include "core/paths.h"
 #include "image/texture_invert.h"
 #include "inverse/maps_csv.h"
+#include "batch.h"
+#include "core/clock.h"
+#include "image/udim.h"
 #include "mlp/train_mlp.h"
 
 namespace skinspace::cli {
@@ -24,6 +28,19 @@ CacheRefine parse_refine(const std::string& s) {
     if (s == "always") return CacheRefine::always;
     if (s == "untrusted") return CacheRefine::untrusted;
     throw std::invalid_argument("--refine '" + s + "' is not one of: never, untrusted, always");
+}
+
+void print_invert_summary(const TextureInvertSummary& s, const std::string& method, const std::string& tile) {
+    std::fprintf(stderr,
+                 "skinspace: %s%sinverted %llu of %llu pixels (%d x %d, %s -> working linear Rec.709, method %s): "
+                 "%llu in gamut (cache: %llu taken, %llu distinct colours refined, %llu missed), residual dE00 median %.3f p99 %.3f; bad input pixels: %llu non-finite, %llu "
+                 "zero or negative (flagged in_gamut 0); seconds: read %.2f convert %.2f invert %.2f write %.2f\n",
+                 tile.c_str(), tile.empty() ? "" : ": ", (unsigned long long)s.inverted, (unsigned long long)s.pixels,
+                 s.width, s.height, s.source_color_space.c_str(), method.c_str(), (unsigned long long)s.in_gamut,
+                 (unsigned long long)s.cache.taken, (unsigned long long)s.cache.refined_distinct,
+                 (unsigned long long)s.cache.misses, s.residual_median_de00, s.residual_p99_de00,
+                 (unsigned long long)s.non_finite, (unsigned long long)s.non_positive, s.seconds_read, s.seconds_convert,
+                 s.seconds_invert, s.seconds_write);
 }
 
 }  // namespace
@@ -39,21 +56,28 @@ void add_invert_command(CLI::App& app) {
         "blood, oxygenation, thickness_um, occlusion, residual_de00 (CIEDE2000 of the fit), in_gamut (1 = explained "
         "within 1 dE00), uncertainty_<name> (spread among colours within ~1 dE00, natural units).");
     struct Opts {
-        std::string image, table, rgb_csv, output, method, colorspace, ocio_config, mask, layer, previews, mlp;
+        std::vector<std::string> images;
+        std::string table, rgb_csv, output, method, colorspace, ocio_config, mask, layer, previews, mlp;
         std::string refine = "untrusted", compression = "piz";
         int strip_rows = 64, zip_level = 4;
         double unoccluded = PosteriorOptions{}.unoccluded_fraction;
         bool quiet = false, full_float = false;
     };
     auto o = std::make_shared<Opts>();
-    cmd->add_option("image", o->image, "input image (EXR, PNG, JPEG, TIFF); or use --rgb-csv");
+    cmd->add_option("image", o->images,
+                    "input image(s) (EXR, PNG, JPEG, TIFF), or tile patterns: face.<UDIM>.exr, face.<UVTILE>.exr, "
+                    "face.%04d.exr, face.####.exr; several in one call load the table and cache once. Or use --rgb-csv");
     cmd->add_option("--table", o->table, "table file (default lut/default.h5)");
     cmd->add_option("--rgb-csv", o->rgb_csv, "colour CSV with columns r,g,b (instead of an image)");
     cmd->add_option("--colorspace", o->colorspace,
-                    "OCIO colour space of the input (names of the shipped config, or of --ocio-config / $OCIO). "
-                    "Default: images: EXR and float TIFF \"Linear Rec.709 (sRGB)\", 8/16-bit files \"sRGB - Texture\"; "
-                    "CSV: \"Linear Rec.709 (sRGB)\"");
-    cmd->add_option("--ocio-config", o->ocio_config, "OCIO config for --colorspace (default: $OCIO, else the shipped one)");
+                    "OCIO colour space of the input (a name, alias or role of the shipped config, or of --ocio-config / $OCIO). "
+                    "Default: the file's own tags (EXR colorSpace / oiio:ColorSpace, else its chromaticities, converted with "
+                    "Bradford adaptation; PNG/JPEG/TIFF: OIIO's colour space from ICC / EXIF), else the config's roles: EXR and "
+                    "float TIFF scene_linear, 8/16-bit files texture_paint (shipped config: \"Linear Rec.709 (sRGB)\", "
+                    "\"sRGB - Texture\"); CSV: \"Linear Rec.709 (sRGB)\". A tag that disagrees with --colorspace is a warning");
+    cmd->add_option("--ocio-config", o->ocio_config,
+                    "OCIO config: a .ocio path, or a shipped one by name: skinspace, aces-cg (the ACES CG config; "
+                    "ocio:// built-ins need OCIO >= 2.2). Default: $OCIO, else the shipped skinspace config");
     cmd->add_option("--method", o->method,
                     "cache (default for images): trilinear lookup in the RGB cache <table>.cache (built and saved "
                     "when absent), the fit where the cache cell is untrusted; flann (default for CSV): kNN over the "
@@ -81,13 +105,15 @@ void add_invert_command(CLI::App& app) {
                     "towards 0, as occlusion. In [0, 1), default 0.5 (methods flann and cache)")
         ->check(CLI::Range(0.0, 0.999));
     cmd->add_flag("-q,--quiet", o->quiet, "no progress or summary on stderr");
-    cmd->add_option("-o,--output", o->output, "output (maps EXR for an image, CSV for --rgb-csv; written atomically)")
+    cmd->add_option("-o,--output", o->output,
+                    "output (maps EXR for an image, CSV for --rgb-csv; written atomically). With several inputs or a "
+                    "pattern: the same tile token (maps.<UDIM>.exr), {stem} (out/{stem}_maps.exr) or a folder (out/)")
         ->required();
     cmd->callback([o]() {
-        if (o->image.empty() == o->rgb_csv.empty())
-            throw std::invalid_argument(o->image.empty() ? "give an input image or --rgb-csv C.csv"
-                                                         : "give either an input image or --rgb-csv, not both");
-        const bool image = !o->image.empty();
+        if (o->images.empty() == o->rgb_csv.empty())
+            throw std::invalid_argument(o->images.empty() ? "give an input image or --rgb-csv C.csv"
+                                                          : "give either an input image or --rgb-csv, not both");
+        const bool image = !o->images.empty();
         std::string method = o->method.empty() ? (image ? "cache" : "flann") : o->method;
         if (method != "flann" && method != "cache" && method != "mlp")
             throw std::invalid_argument("--method '" + method + "' is not one of: cache, flann, mlp");
@@ -147,8 +173,12 @@ void add_invert_command(CLI::App& app) {
         opt.exr.compression = o->compression;
         opt.exr.zip_level = o->zip_level;
         opt.half_params = !o->full_float;
-        // Open the input first: a bad image fails before the table and cache are loaded.
-        check_rgb_image(o->image, o->layer);
+        // Expand the patterns and open every input first: a bad image fails before the table and
+        // cache are loaded, which then serve every tile.
+        const std::vector<BatchInput> inputs = expand_inputs(o->images);
+        const std::vector<std::string> outputs = output_paths(o->output, inputs, "_maps.exr");
+        for (const BatchInput& in : inputs) check_rgb_image(in.path, o->layer);
+        const auto t_start = std::chrono::steady_clock::now();
         InverseMap inverse(std::make_shared<const ForwardMap>(load_map_table(o->table)), inverse_options);
         std::unique_ptr<SkinMlp> mlp;
         if (method == "mlp") {
@@ -158,20 +188,16 @@ void add_invert_command(CLI::App& app) {
         std::unique_ptr<RgbCache> cache;
         if (method == "cache")
             cache = std::make_unique<RgbCache>(load_or_build_full_cache(inverse, o->table, !o->quiet));
-        const TextureInvertSummary s = invert_texture(inverse, cache.get(), o->image, o->output, opt);
-        if (!o->quiet)
-            std::fprintf(stderr,
-                         "skinspace: inverted %llu of %llu pixels (%d x %d, %s -> working linear Rec.709, method %s): "
-                         "%llu in gamut (cache: %llu taken, %llu distinct colours refined, %llu missed), residual dE00 median %.3f p99 %.3f; bad input pixels: %llu non-finite, %llu "
-                         "zero or negative (flagged in_gamut 0); seconds: read %.2f convert %.2f invert %.2f write %.2f\n",
-                         (unsigned long long)s.inverted, (unsigned long long)s.pixels, s.width, s.height,
-                         s.source_color_space.c_str(), method.c_str(), (unsigned long long)s.in_gamut,
-                         (unsigned long long)s.cache.taken, (unsigned long long)s.cache.refined_distinct,
-                         (unsigned long long)s.cache.misses,
-                         s.residual_median_de00, s.residual_p99_de00, (unsigned long long)s.non_finite,
-                         (unsigned long long)s.non_positive, s.seconds_read, s.seconds_convert, s.seconds_invert,
-                         s.seconds_write);
-        if (!o->previews.empty()) write_map_previews(o->output, o->previews);
+        BatchTotals total;
+        for (size_t t = 0; t < inputs.size(); ++t) {
+            const TextureInvertSummary s = invert_texture(inverse, cache.get(), inputs[t].path, outputs[t], opt);
+            if (!s.color_warning.empty()) std::fprintf(stderr, "skinspace: warning: %s\n", s.color_warning.c_str());
+            total.add(s);
+            if (!o->quiet) print_invert_summary(s, method, inputs.size() > 1 ? inputs[t].path + " -> " + outputs[t] : "");
+            if (!o->previews.empty())
+                write_map_previews(outputs[t], inputs.size() > 1 ? o->previews + "/" + stem_of(inputs[t].path) : o->previews);
+        }
+        if (!o->quiet && inputs.size() > 1) print_batch_total(total, inputs.size(), seconds_since(t_start));
     });
 }
 

@@ -14,7 +14,7 @@ void add_reconstruct_command(CLI::App& app) {
     auto* cmd = app.add_subcommand(
         "reconstruct",
         "Maps EXR (from `skinspace invert` or `edit`) -> albedo EXR through the forward map: R, G, B, plus "
-        "band.<nm>nm.Y reflectance layers (--bands) and <illuminant>.R/G/B renders under other lights (--illuminant).");
+        "band_<nm>nm.Y reflectance layers (--bands) and render_<illuminant>.R/G/B renders under other lights (--illuminant).");
     struct Opts {
         std::string maps, output, table, colorspace, ocio_config, bands, illuminants, occlusion = "keep",
                                                                                       compression = "zip";

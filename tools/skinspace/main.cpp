@@ -2,7 +2,9 @@
 // Thin front end: parse, call the library, report. Library code throws; only this exits.
 #include <cstdio>
 #include <exception>
+#include <string>
 
+#include "cli_errors.h"
 #include "commands.h"
 #include "core/paths.h"
 
@@ -10,7 +12,11 @@ int main(int argc, char** argv) {
     CLI::App app{"skinspace: a biophysical space of skin tones (spectra 380-1000 nm, "
                  "RGB albedo, parameter maps)"};
     app.require_subcommand(1);
-    app.set_version_flag("--version", skinspace::version_string());
+    app.set_version_flag("--version", [] { return skinspace::cli::version_text(); });
+    app.footer("Run `skinspace help COMMAND` for a command's options.\n"
+               "Exit status: 0 success; 1 runtime error (unreadable input, bad table, a value a command rejects); "
+               "2 usage error (unknown command or option, missing or malformed argument). Errors are one line on "
+               "stderr: `skinspace: error: ...`.");
     skinspace::cli::add_color_command(app);
     skinspace::cli::add_absorption_command(app);
     skinspace::cli::add_simulate_command(app);
@@ -25,10 +31,14 @@ int main(int argc, char** argv) {
     skinspace::cli::add_demo_command(app);
     skinspace::cli::add_report_command(app);
     skinspace::cli::add_train_mlp_command(app);
+    if (argc >= 2 && std::string(argv[1]) == "help") return skinspace::cli::run_help(app, argc, argv);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
-        return app.exit(e);
+        if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
+        std::fflush(stdout);
+        std::fprintf(stderr, "skinspace: error: %s\n", skinspace::cli::usage_error_message(app, e, argc, argv).c_str());
+        return skinspace::cli::kExitUsageError;
     } catch (const std::exception& e) {
         std::fflush(stdout);
         std::fprintf(stderr, "skinspace: error: %s\n", e.what());
