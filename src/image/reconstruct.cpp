@@ -13,6 +13,7 @@
 #include "core/clock.h"
 #include "core/format.h"
 #include "core/progress.h"
+#include "image/color_tags.h"
 #include "image/map_layers.h"
 #include "image/working_space.h"
 
@@ -87,6 +88,7 @@ void reconstruct_albedo(const ForwardMap& forward, const std::string& maps_path,
         for (const char* c : {".R", ".G", ".B"}) channels.push_back({"render_" + m.illuminant_name() + c});
     ExrWriteOptions exr = options.exr;
     exr.color_space = convert.source_name();  // the output space (the converter's "source" side)
+    if (const auto c = chromaticities_of_space(exr.color_space)) exr.chromaticities.assign(c->begin(), c->end());
     exr.display_window = in.display_window();
     for (const auto& [k, v] : in.string_attributes())
         if (k.rfind("skinspace:", 0) == 0) exr.attributes[k] = v;

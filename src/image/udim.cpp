@@ -139,6 +139,8 @@ std::string output_path(const std::string& output, const BatchInput& in, bool ba
 
 std::vector<std::string> output_paths(const std::string& output, const std::vector<BatchInput>& inputs,
                                       const std::string& default_suffix) {
+    // A folder named with a trailing '/' is created (the outputs go inside it).
+    if (!output.empty() && output.back() == '/') fs::create_directories(output);
     std::vector<std::string> outs;
     std::set<std::string> seen, in_paths;
     for (const BatchInput& in : inputs) in_paths.insert(fs::weakly_canonical(in.path).string());

@@ -16,7 +16,8 @@
 // last extension) and "{tile}", or be a directory (an existing one, or a path ending in '/'),
 // which gets "<stem><default_suffix>". With several inputs an output that would give them all
 // the same name is an error saying which form to use; so are two inputs mapping to one output.
-// Pure functions apart from the directory listing; thread-safe.
+// Pure functions apart from the directory listing and output_paths creating an output folder
+// given with a trailing '/'; thread-safe.
 #include <string>
 #include <vector>
 

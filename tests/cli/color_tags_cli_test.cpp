@@ -8,7 +8,11 @@
 #include <cmath>
 #include <fstream>
 
+#include <Eigen/LU>
 #include <ImfChannelList.h>
+#include <ImfChromaticities.h>
+#include <ImfStandardAttributes.h>
+#include <ImfStringAttribute.h>
 #include <ImfFrameBuffer.h>
 #include <ImfHeader.h>
 #include <ImfOutputFile.h>

@@ -4,6 +4,7 @@
 #include "commands.h"
 #include "image/edit_maps.h"
 #include "image/exr_layers.h"
+#include "image/udim.h"
 #include "inverse/maps_csv.h"
 
 namespace skinspace::cli {
@@ -15,13 +16,16 @@ void add_edit_command(CLI::App& app) {
         "clamped to the table's ranges; presets tan, blush, pallor, deocclude; optional --mask with --feather. "
         "Render the result with `skinspace reconstruct`.");
     struct Opts {
-        std::string maps, output, table, mask, preset, compression = "zip";
+        std::vector<std::string> maps;
+        std::string output, table, mask, preset, compression = "zip";
         std::string melanin, eumelanin_ratio, blood, oxygenation, thickness_um, occlusion;
         double feather = 0;
     };
     auto o = std::make_shared<Opts>();
-    cmd->add_option("maps", o->maps, "maps EXR")->required();
-    cmd->add_option("-o,--output", o->output, "edited maps EXR (written atomically)")->required();
+    cmd->add_option("maps", o->maps, "maps EXR(s), or tile patterns (maps.<UDIM>.exr, maps.####.exr)")->required();
+    cmd->add_option("-o,--output", o->output,
+                    "edited maps EXR (written atomically); with several inputs: the tile token, {stem} or a folder")
+        ->required();
     cmd->add_option("--table", o->table, "table file (default lut/default.h5; its ranges bound the edits)");
     cmd->add_option("--preset", o->preset, "tan | blush | pallor | deocclude (applied before the edits below)");
     cmd->add_option("--melanin", o->melanin, "e.g. x1.3, +0.02, =0.1");
@@ -49,9 +53,11 @@ void add_edit_command(CLI::App& app) {
         opt.exr.compression = o->compression;
         if (!o->preset.empty()) opt.description = "preset " + o->preset;
         set_exr_threads(omp_get_max_threads());
-        LayeredExrReader probe(o->maps);
+        const std::vector<BatchInput> inputs = expand_inputs(o->maps);
+        const std::vector<std::string> outputs = output_paths(o->output, inputs, "_edited.exr");
+        for (const BatchInput& in : inputs) LayeredExrReader probe(in.path);  // bad maps fail before the table loads
         ForwardMap forward(load_map_table(o->table));
-        edit_maps(forward, o->maps, o->output, opt);
+        for (size_t t = 0; t < inputs.size(); ++t) edit_maps(forward, inputs[t].path, outputs[t], opt);
     });
 }
 

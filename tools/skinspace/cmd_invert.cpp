@@ -1,5 +1,6 @@
 // skinspace invert: RGB albedo (an image, or a CSV of colours) -> skin parameters + occlusion.
 #include <chrono>
+#include <filesystem>
 #include <cstdio>
 #include <stdexcept>
 
@@ -16,6 +17,7 @@
 #include "inverse/maps_csv.h"
 #include "batch.h"
 #include "core/clock.h"
+#include "image/maps_layout.h"
 #include "image/udim.h"
 #include "mlp/train_mlp.h"
 
@@ -58,7 +60,7 @@ void add_invert_command(CLI::App& app) {
     struct Opts {
         std::vector<std::string> images;
         std::string table, rgb_csv, output, method, colorspace, ocio_config, mask, layer, previews, mlp;
-        std::string refine = "untrusted", compression = "piz";
+        std::string refine = "untrusted", compression = "piz", layout = "multi";
         int strip_rows = 64, zip_level = 4;
         double unoccluded = PosteriorOptions{}.unoccluded_fraction;
         bool quiet = false, full_float = false;
@@ -104,6 +106,10 @@ void add_invert_command(CLI::App& app) {
                     "carries no occlusion (o = 1); otherwise o ~ U[0.3, 1]. Towards 1, dark colours read as melanin; "
                     "towards 0, as occlusion. In [0, 1), default 0.5 (methods flann and cache)")
         ->check(CLI::Range(0.0, 0.999));
+    cmd->add_option("--layout", o->layout,
+                    "image mode: multi (default: one multi-layer EXR) or per-map (-o names a folder: albedo.exr, "
+                    "melanin.exr, ..., occlusion.exr, residual_de00.exr, uncertainty_<map>.exr, one channel Y each)")
+        ->check(CLI::IsMember({"multi", "per-map"}));
     cmd->add_flag("-q,--quiet", o->quiet, "no progress or summary on stderr");
     cmd->add_option("-o,--output", o->output,
                     "output (maps EXR for an image, CSV for --rgb-csv; written atomically). With several inputs or a "
@@ -176,7 +182,15 @@ void add_invert_command(CLI::App& app) {
         // Expand the patterns and open every input first: a bad image fails before the table and
         // cache are loaded, which then serve every tile.
         const std::vector<BatchInput> inputs = expand_inputs(o->images);
-        const std::vector<std::string> outputs = output_paths(o->output, inputs, "_maps.exr");
+        const bool per_map = o->layout == "per-map";
+        // per-map: each output is a folder; the maps go through a multi-layer file inside it.
+        std::string out_arg = o->output;
+        while (per_map && out_arg.size() > 1 && out_arg.back() == '/') out_arg.pop_back();
+        std::vector<std::string> outputs;
+        if (per_map && inputs.size() == 1) outputs = {out_arg};
+        else if (per_map && !has_tile_pattern(out_arg) && out_arg.find("{stem}") == std::string::npos)
+            outputs = output_paths(out_arg + "/{stem}", inputs, "");
+        else outputs = output_paths(out_arg, inputs, "_maps.exr");
         for (const BatchInput& in : inputs) check_rgb_image(in.path, o->layer);
         const auto t_start = std::chrono::steady_clock::now();
         InverseMap inverse(std::make_shared<const ForwardMap>(load_map_table(o->table)), inverse_options);
@@ -190,12 +204,18 @@ void add_invert_command(CLI::App& app) {
             cache = std::make_unique<RgbCache>(load_or_build_full_cache(inverse, o->table, !o->quiet));
         BatchTotals total;
         for (size_t t = 0; t < inputs.size(); ++t) {
-            const TextureInvertSummary s = invert_texture(inverse, cache.get(), inputs[t].path, outputs[t], opt);
+            const std::string multi = per_map ? outputs[t] + "/.all_maps.exr" : outputs[t];
+            if (per_map) std::filesystem::create_directories(outputs[t]);
+            const TextureInvertSummary s = invert_texture(inverse, cache.get(), inputs[t].path, multi, opt);
             if (!s.color_warning.empty()) std::fprintf(stderr, "skinspace: warning: %s\n", s.color_warning.c_str());
             total.add(s);
             if (!o->quiet) print_invert_summary(s, method, inputs.size() > 1 ? inputs[t].path + " -> " + outputs[t] : "");
             if (!o->previews.empty())
-                write_map_previews(outputs[t], inputs.size() > 1 ? o->previews + "/" + stem_of(inputs[t].path) : o->previews);
+                write_map_previews(multi, inputs.size() > 1 ? o->previews + "/" + stem_of(inputs[t].path) : o->previews);
+            if (per_map) {
+                split_maps_per_layer(multi, outputs[t], o->compression);
+                std::filesystem::remove(multi);
+            }
         }
         if (!o->quiet && inputs.size() > 1) print_batch_total(total, inputs.size(), seconds_since(t_start));
     });

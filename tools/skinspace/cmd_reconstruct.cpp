@@ -5,6 +5,7 @@
 
 #include "commands.h"
 #include "image/exr_layers.h"
+#include "image/udim.h"
 #include "image/reconstruct.h"
 #include "inverse/maps_csv.h"
 
@@ -16,16 +17,21 @@ void add_reconstruct_command(CLI::App& app) {
         "Maps EXR (from `skinspace invert` or `edit`) -> albedo EXR through the forward map: R, G, B, plus "
         "band_<nm>nm.Y reflectance layers (--bands) and render_<illuminant>.R/G/B renders under other lights (--illuminant).");
     struct Opts {
-        std::string maps, output, table, colorspace, ocio_config, bands, illuminants, occlusion = "keep",
+        std::vector<std::string> maps;
+        std::string output, table, colorspace, ocio_config, bands, illuminants, occlusion = "keep",
                                                                                       compression = "zip";
         bool quiet = false;
     };
     auto o = std::make_shared<Opts>();
-    cmd->add_option("maps", o->maps, "maps EXR")->required();
-    cmd->add_option("-o,--output", o->output, "albedo EXR (written atomically)")->required();
+    cmd->add_option("maps", o->maps, "maps EXR(s), or tile patterns (maps.<UDIM>.exr, maps.####.exr)")->required();
+    cmd->add_option("-o,--output", o->output,
+                    "albedo EXR (written atomically); with several inputs: the tile token, {stem} or a folder")
+        ->required();
     cmd->add_option("--table", o->table, "table file (default lut/default.h5)");
-    cmd->add_option("--colorspace", o->colorspace, "OCIO space of R, G, B and the renders (default \"Linear Rec.709 (sRGB)\")");
-    cmd->add_option("--ocio-config", o->ocio_config, "OCIO config (default: $OCIO, else the shipped one)");
+    cmd->add_option("--output-colorspace,--colorspace", o->colorspace,
+                    "OCIO space of R, G, B and the renders, e.g. ACEScg (default \"Linear Rec.709 (sRGB)\"); the EXR's "
+                    "chromaticities and colorSpace attributes say which");
+    cmd->add_option("--ocio-config", o->ocio_config, "OCIO config: a .ocio path or skinspace | aces-cg (default: $OCIO, else the shipped one)");
     cmd->add_option("--bands", o->bands, "reflectance bands in nm: 850,940 or 700:1000:50 (within the table's wavelengths)");
     cmd->add_option("--illuminant", o->illuminants,
                     "comma-separated CIE illuminants for extra renders, e.g. A,FL11,LED-B3 (see `skinspace color --help`)");
@@ -46,9 +52,11 @@ void add_reconstruct_command(CLI::App& app) {
         opt.progress = !o->quiet;
         opt.exr.compression = o->compression;
         set_exr_threads(omp_get_max_threads());
-        LayeredExrReader probe(o->maps);  // a bad maps file fails before the table loads
+        const std::vector<BatchInput> inputs = expand_inputs(o->maps);
+        const std::vector<std::string> outputs = output_paths(o->output, inputs, "_albedo.exr");
+        for (const BatchInput& in : inputs) LayeredExrReader probe(in.path);  // a bad maps file fails before the table loads
         ForwardMap forward(load_map_table(o->table));
-        reconstruct_albedo(forward, o->maps, o->output, opt);
+        for (size_t t = 0; t < inputs.size(); ++t) reconstruct_albedo(forward, inputs[t].path, outputs[t], opt);
     });
 }
 
