@@ -71,6 +71,10 @@ std::string resolve_tag(const WorkingSpaceConverter& probe, const std::string& t
         for (const char* n : {"sRGB - Texture", "srgb_tx", "texture_paint"})
             if (cfg.has_color_space(n)) return cfg.canonical_name(n);
     }
+    if (t == "gammacorrected2.2" || t == "gamma2.2" || t == "gamma22") {
+        for (const char* n : {"Gamma 2.2 Rec.709 - Texture", "g22_rec709_tx"})
+            if (cfg.has_color_space(n)) return cfg.canonical_name(n);
+    }
     return "";
 }
 
@@ -205,7 +209,7 @@ InputColorConverter::InputColorConverter(const std::string& path, const std::str
                        "' was given; using --colorspace '" + chosen + "'";
     } else if (!tag.name.empty() && !tag_space.empty()) {
         chosen = tag_space;
-    } else if (!tag.name.empty() && tag.exr) {
+    } else if (!tag.name.empty() && tag.exr && !tag.chromaticities) {
         std::string valid;
         for (const std::string& n : cfg->color_space_names()) valid += (valid.empty() ? "" : ", ") + ("'" + n + "'");
         throw std::runtime_error("'" + path + "' is tagged colour space '" + tag.name + "' (" + tag.origin +
@@ -213,6 +217,11 @@ InputColorConverter::InputColorConverter(const std::string& path, const std::str
                                  ". Give --colorspace NAME to say what the pixels are, or --ocio-config with a config "
                                  "that has it");
     } else if (tag.chromaticities) {
+        // (With a colorSpace name the config lacks, e.g. a studio config reading our own
+        // "Linear Rec.709 (sRGB)" output: the primaries still say what the pixels are.)
+        if (!tag.name.empty() && warning)
+            *warning = "'" + path + "' is tagged '" + tag.name + "' (" + tag.origin + "), not a colour space of " +
+                       cfg->config_path() + "; using its " + describe(*tag.chromaticities);
         // The matrix path even for Rec.709 primaries: the config's working space may be an
         // interchange space (working_space.h), and these values are linear Rec.709 already.
         m_identity = same_chromaticities(*tag.chromaticities, kRec709Chromaticities);

@@ -14,7 +14,8 @@
 //   2. a colorSpace / oiio:ColorSpace name: the config's space of that name, alias or role;
 //      OIIO's generic names map as "Linear" -> linear Rec.709, "sRGB" -> "sRGB - Texture". An EXR
 //      whose tag names no known space is refused, listing the valid names (--colorspace
-//      overrides); for other formats an unknown tag is a warning and the default is used.
+//      overrides) unless it also has chromaticities (then 3. applies, with a warning); for
+//      other formats an unknown tag is a warning and the default is used.
 //   3. chromaticities: the matrix from those primaries and white to linear Rec.709 / D65 with
 //      Bradford chromatic adaptation (the convention of the shipped and ACES configs:
 //      ACEScg (1,0,0) -> linear sRGB (1.705051, -0.130256, -0.024003)); Rec.709 / D65

@@ -1,6 +1,7 @@
 #include "image/reconstruct.h"
 
 #include <algorithm>
+#include <memory>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -81,6 +82,12 @@ void reconstruct_albedo(const ForwardMap& forward, const std::string& maps_path,
     const bool has_albedo = in.has_channel(kAlbedoLayers[0]) && in.has_channel(kAlbedoLayers[1]) &&
                             in.has_channel(kAlbedoLayers[2]);
     WorkingSpaceConverter convert(options.ocio_config, options.color_space.empty() ? kWorkingColorSpaceName : options.color_space);
+    // Albedo layers written in another space (invert --output-colorspace) come back to working.
+    std::unique_ptr<WorkingSpaceConverter> albedo_in;
+    if (const std::string cs = in.attribute("colorSpace"); has_albedo && !cs.empty() && cs != kWorkingColorSpaceName) {
+        albedo_in = std::make_unique<WorkingSpaceConverter>(options.ocio_config, cs);
+        if (albedo_in->identity()) albedo_in.reset();
+    }
 
     std::vector<ExrChannelSpec> channels = {{"R"}, {"G"}, {"B"}};
     for (double b : options.bands_nm) channels.push_back({band_name(b)});
@@ -138,6 +145,14 @@ void reconstruct_albedo(const ForwardMap& forward, const std::string& maps_path,
         forward.colors(params.data(), n, colors.data());
         auto occ = [&](size_t i) { return options.keep_occlusion && has_occlusion ? src[i_occ][i] : 1.0f; };
         auto masked_out = [&](size_t i) { return has_mask && !(src[i_mask][i] > 0.5f); };
+        if (albedo_in && has_mask) {
+            std::vector<float> px(3 * n);
+            for (size_t i = 0; i < n; ++i)
+                for (int c = 0; c < 3; ++c) px[3 * i + size_t(c)] = src[i_alb + size_t(c)][i];
+            albedo_in->to_working(px.data(), n);
+            for (size_t i = 0; i < n; ++i)
+                for (int c = 0; c < 3; ++c) src[i_alb + size_t(c)][i] = px[3 * i + size_t(c)];
+        }
         for (size_t i = 0; i < n; ++i) {
             if (masked_out(i) && has_albedo) {
                 for (int c = 0; c < 3; ++c) rgb[3 * i + size_t(c)] = src[i_alb + size_t(c)][i];

@@ -87,8 +87,16 @@ TextureInvertSummary invert_texture(const InverseMap& inverse, const RgbCache* c
     std::vector<float> mask;
     if (!options.mask_path.empty()) mask = read_mask_image(options.mask_path, width, height);
 
+    // The albedo layers in the working space, or in --output-colorspace (e.g. ACEScg for an
+    // ACES pipeline); colorSpace and chromaticities say which, and reconstruct converts back.
+    std::unique_ptr<WorkingSpaceConverter> albedo_out;
+    if (!options.output_color_space.empty())
+        albedo_out = std::make_unique<WorkingSpaceConverter>(options.ocio_config, options.output_color_space);
+    if (albedo_out && albedo_out->identity()) albedo_out.reset();
     ExrWriteOptions exr = options.exr;
-    exr.color_space = kWorkingColorSpaceName;
+    exr.color_space = albedo_out ? albedo_out->source_name() : std::string(kWorkingColorSpaceName);
+    if (const auto c = chromaticities_of_space(exr.color_space); c && albedo_out)
+        exr.chromaticities.assign(c->begin(), c->end());
     exr.attributes[kAttrSource] = input;
     exr.attributes[kAttrSourceSpace] = s.source_color_space;
     exr.attributes[kAttrTable] = options.table_path;
@@ -97,7 +105,7 @@ TextureInvertSummary invert_texture(const InverseMap& inverse, const RgbCache* c
     exr.attributes[kAttrVersion] = version_string();
     exr.attributes[kAttrCreated] = utc_now_iso8601();
     std::vector<ExrChannelSpec> channels;
-    for (const char* n : kAlbedoLayers) channels.push_back({n, reader->half_exact() && convert.identity()});
+    for (const char* n : kAlbedoLayers) channels.push_back({n, reader->half_exact() && convert.identity() && !albedo_out});
     for (const char* n : kParamLayers) channels.push_back({n, options.half_params});
     channels.push_back({kOcclusionLayer, options.half_params});
     channels.push_back({kResidualLayer, true});
@@ -114,7 +122,7 @@ TextureInvertSummary invert_texture(const InverseMap& inverse, const RgbCache* c
     const size_t u0 = mask.empty() ? 11 : 12;  // first uncertainty plane
     const int strip = std::min(options.strip_rows, height);
     const size_t strip_px = size_t(strip) * size_t(width);
-    std::vector<float> rgb(3 * strip_px), todo_rgb(3 * strip_px);
+    std::vector<float> rgb(3 * strip_px), todo_rgb(3 * strip_px), albedo_rgb(albedo_out ? 3 * strip_px : 0);
     std::vector<uint32_t> todo_idx(strip_px);
     std::vector<InverseResult> results(strip_px);
     const size_t n_planes = channels.size() - kDefaultRgbLayers.size();
@@ -148,13 +156,19 @@ TextureInvertSummary invert_texture(const InverseMap& inverse, const RgbCache* c
         }
         invert_colors(inverse, cache, options.method, options.refine, todo, m, results.data(), &s.cache, options.mlp);
         auto t3 = clock::now();
+        const float* albedo = rgb.data();
+        if (albedo_out) {
+            std::copy(rgb.begin(), rgb.begin() + long(3 * n), albedo_rgb.begin());
+            albedo_out->from_working(albedo_rgb.data(), n);
+            albedo = albedo_rgb.data();
+        }
         // Planes: albedo 0-2, params 3-7, occlusion 8, residual 9, in_gamut 10, then with a
         // mask fit.mask 11; the uncertainties follow (the channel order above).
         uint64_t in_gamut = 0, non_finite = 0, non_positive = 0;
 #pragma omp parallel for schedule(static)
         for (long ii = 0; ii < long(n); ++ii) {
             const size_t i = size_t(ii);
-            for (size_t c = 0; c < 3; ++c) planes[c][i] = rgb[3 * i + c];
+            for (size_t c = 0; c < 3; ++c) planes[c][i] = albedo[3 * i + c];
             if (!mask.empty())
                 for (size_t c = 3; c < n_planes; ++c) planes[c][i] = 0.0f;
         }

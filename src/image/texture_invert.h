@@ -46,6 +46,7 @@ struct TextureInvertOptions {
     CacheRefine refine = CacheRefine::untrusted;
     std::string color_space;               // source space (OCIO name); "" = the reader's default
     std::string ocio_config;               // "" = $OCIO if set, else the shipped config
+    std::string output_color_space;        // albedo layers' space (OCIO name); "" = working linear Rec.709
     std::string layer;                     // EXR layer of the input ("" = auto)
     std::string mask_path;                 // optional weight image of the same size
     std::string table_path;                // recorded in the output's attributes

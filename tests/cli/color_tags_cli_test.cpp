@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 
 #include <Eigen/LU>
@@ -126,17 +127,8 @@ class ColorTagsCli : public ::testing::Test {
 protected:
     static void SetUpTestSuite() {
         s_dir = std::make_unique<testing::TempDir>();
-        std::string cfg = s_dir->file("bake.toml");
-        std::ofstream(cfg) << "[bake]\nmodel = \"" << testing::root() << "/config/model.toml\"\nseed = 5\n"
-                           << "walks = 3000\npca_components = 4\nwavelengths = \"380:1000:20\"\n"
-                           << "[grid.melanin]\nnodes = 4\nwarp = \"cbrt\"\n"
-                           << "[grid.eumelanin_ratio]\nnodes = 2\nwarp = \"linear\"\n"
-                           << "[grid.blood]\nnodes = 4\nwarp = \"quartic_root\"\n"
-                           << "[grid.oxygenation]\nnodes = 3\nwarp = \"linear\"\n"
-                           << "[grid.thickness_um]\nnodes = 3\nwarp = \"sqrt\"\n";
-        s_table = s_dir->file("t.h5");
-        auto r = run_cli("bake --quiet --config " + q(cfg) + " -o " + q(s_table), s_dir->path());
-        ASSERT_EQ(r.exit_code, 0) << r.err;
+        // The shipped table: loading it is faster than baking a tiny one in every test process.
+        s_table = testing::root() + "/lut/default.h5";
         // The Rec.709 original and its ACEScg twin (the same scene values, converted by OCIO).
         const std::vector<float> rec709 = skin_ramp();
         std::vector<float> acescg = rec709;
@@ -146,7 +138,7 @@ protected:
         write_exr(s_dir->file("acescg_chroma.exr"), acescg, "", kAcesAp1Chromaticities);
         write_exr(s_dir->file("acescg_untagged.exr"), acescg, "", std::nullopt);
         write_exr(s_dir->file("unknown_tag.exr"), acescg, "Studio Log 7", std::nullopt);
-        r = run_cli("invert " + q(s_dir->file("rec709.exr")) + " -o " + q(s_dir->file("rec709_maps.exr")) +
+        auto r = run_cli("invert " + q(s_dir->file("rec709.exr")) + " -o " + q(s_dir->file("rec709_maps.exr")) +
                         " --method flann --float -q --table " + q(s_table),
                     s_dir->path());
         ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -163,7 +155,10 @@ protected:
         m_err = testing::slurp(m_dir.file("err"));
         EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << cmd << "\n" << m_err;
         if (!(WIFEXITED(status) && WEXITSTATUS(status) == 0)) return 1e9;
-        return median_relative_difference(maps, s_dir->file("rec709_maps.exr"));
+        const double d = median_relative_difference(maps, s_dir->file("rec709_maps.exr"));
+        std::printf("[ figure ] %s %s: params median relative difference to the Rec.709 twin %.3g\n", input.c_str(),
+                    args.c_str(), d);
+        return d;
     }
     static std::unique_ptr<testing::TempDir> s_dir;
     static std::string s_table;
@@ -213,6 +208,23 @@ TEST_F(ColorTagsCli, AnUnknownTagIsRefusedWithTheValidNamesAndAConflictIsAWarnin
     EXPECT_NE(m_err.find("ACEScg"), std::string::npos) << m_err;
     EXPECT_NE(m_err.find("Linear Rec.709 (sRGB)"), std::string::npos) << m_err;
     EXPECT_NE(m_err.find("warning"), std::string::npos) << m_err;
+}
+
+TEST_F(ColorTagsCli, MapsWrittenInAcesCgCarryTheirTagsAndInvertBackToTheSameMaps) {
+    // invert --output-colorspace ACEScg: the albedo (default R, G, B and albedo.*) in ACEScg,
+    // chromaticities AP1; inverting that maps file again reads its tags and gives the same maps.
+    const std::string aces_maps = m_dir.file("aces_maps.exr");
+    auto r = run_cli("invert " + q(s_dir->file("rec709.exr")) + " -o " + q(aces_maps) +
+                         " --output-colorspace ACEScg --method flann -q --table " + q(s_table),
+                     m_dir.path());
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(LayeredExrReader(aces_maps).attribute("colorSpace"), "ACEScg");
+    const ColorTag tag = read_color_tag(aces_maps);
+    ASSERT_TRUE(tag.chromaticities.has_value());
+    EXPECT_TRUE(same_chromaticities(*tag.chromaticities, kAcesAp1Chromaticities));
+    std::filesystem::copy_file(aces_maps, s_dir->file("aces_maps_copy.exr"),
+                               std::filesystem::copy_options::overwrite_existing);
+    EXPECT_LE(invert_and_compare("aces_maps_copy.exr", ""), kSameMaps) << m_err;
 }
 
 TEST(ColorTags, ChromaticitiesMatrixMatchesTheShippedConfigsBradfordMatrix) {

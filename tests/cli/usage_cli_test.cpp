@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <map>
 #include <set>
+#include <sstream>
 
 #include "image/exr_layers.h"
 #include "support/cli.h"
@@ -86,6 +87,33 @@ TEST(UsageCli, HelpVersionAndRuntimeErrors) {
     EXPECT_EQ(lines(r.err), 1u) << r.err;
     EXPECT_EQ((r.out + r.err).find("18446744073709551615"), std::string::npos) << r.out << r.err;
     EXPECT_NE(r.err.find("does not exist"), std::string::npos) << r.err;
+}
+
+// tools/completion/skinspace.bash offers every command and every long option of each.
+TEST(UsageCli, BashCompletionKnowsEveryCommandAndOption) {
+    testing::TempDir d;
+    const std::string completion = testing::slurp(testing::root() + "/tools/completion/skinspace.bash");
+    ASSERT_FALSE(completion.empty());
+    const auto top = run_cli("help", d.path());
+    for (const char* c : {"color", "absorption", "simulate", "bake", "merge", "info", "forward", "invert", "build-cache",
+                          "reconstruct", "edit", "demo", "report", "train-mlp"}) {
+        EXPECT_NE(top.out.find(c), std::string::npos) << c;
+        const auto h = run_cli(std::string("help ") + c, d.path());
+        ASSERT_EQ(h.exit_code, 0) << c;
+        const std::string block_start = std::string("        ") + c + ") opts=\"";
+        const size_t at = completion.find(block_start);
+        ASSERT_NE(at, std::string::npos) << "no completion block for " << c;
+        const std::string line = completion.substr(at, completion.find('\n', at) - at);
+        const std::string block = line.substr(0, line.rfind('"')) + " ";
+        std::istringstream lines(h.out);
+        for (std::string line; std::getline(lines, line);) {
+            const size_t dash = line.find("--");
+            if (line.rfind("  ", 0) != 0 || dash == std::string::npos || line.find_first_not_of(" -,a-zA-Z") < dash) continue;
+            std::string opt = line.substr(dash, line.find_first_of(" =,", dash) - dash);
+            if (opt == "--help") continue;
+            EXPECT_NE(block.find(opt + " "), std::string::npos) << c << " " << opt << " missing from skinspace.bash";
+        }
+    }
 }
 
 // A maps file as other tools see it: OpenImageIO's channel grouping (the layer = the name

@@ -186,7 +186,7 @@ TEST(TexturePipeline, BadPixelsAreFlaggedNeverFatal) {
         LayeredExrReader r(maps);
         for (const auto& name : r.channel_names())
             for (float v : read_channel(maps, name))
-                if (name.rfind("albedo.", 0) != 0) {
+                if (name.rfind("albedo.", 0) != 0 && name != "R" && name != "G" && name != "B") {  // the input, passed through
                     EXPECT_TRUE(std::isfinite(v)) << method << " " << name;
                 }
     }

@@ -59,7 +59,7 @@ void add_invert_command(CLI::App& app) {
         "within 1 dE00), uncertainty_<name> (spread among colours within ~1 dE00, natural units).");
     struct Opts {
         std::vector<std::string> images;
-        std::string table, rgb_csv, output, method, colorspace, ocio_config, mask, layer, previews, mlp;
+        std::string table, rgb_csv, output, method, colorspace, ocio_config, mask, layer, previews, mlp, output_colorspace;
         std::string refine = "untrusted", compression = "piz", layout = "multi";
         int strip_rows = 64, zip_level = 4;
         double unoccluded = PosteriorOptions{}.unoccluded_fraction;
@@ -80,6 +80,9 @@ void add_invert_command(CLI::App& app) {
     cmd->add_option("--ocio-config", o->ocio_config,
                     "OCIO config: a .ocio path, or a shipped one by name: skinspace, aces-cg (the ACES CG config; "
                     "ocio:// built-ins need OCIO >= 2.2). Default: $OCIO, else the shipped skinspace config");
+    cmd->add_option("--output-colorspace", o->output_colorspace,
+                    "image mode: OCIO space of the maps' albedo (R, G, B and albedo.*), e.g. ACEScg; the EXR's "
+                    "colorSpace and chromaticities match (default: the working \"Linear Rec.709 (sRGB)\")");
     cmd->add_option("--method", o->method,
                     "cache (default for images): trilinear lookup in the RGB cache <table>.cache (built and saved "
                     "when absent), the fit where the cache cell is untrusted; flann (default for CSV): kNN over the "
@@ -171,6 +174,7 @@ void add_invert_command(CLI::App& app) {
         opt.refine = refine;
         opt.color_space = o->colorspace;
         opt.ocio_config = o->ocio_config;
+        opt.output_color_space = o->output_colorspace;
         opt.layer = o->layer;
         opt.mask_path = o->mask;
         opt.table_path = o->table.empty() ? default_table_path() : o->table;

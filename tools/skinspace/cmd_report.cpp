@@ -23,7 +23,16 @@ namespace {
 struct ReportOptions {
     std::string kind, table, output;
     std::vector<std::string> spectra, maps;
+    bool quiet = false;
 };
+
+// At most 3 notes of a set on stderr, then a count: a CSV of 500 spectra used to print 500.
+void print_notes(const std::string& set, const std::vector<std::string>& notes, bool quiet) {
+    if (quiet) return;
+    for (size_t i = 0; i < notes.size() && i < 3; ++i) std::fprintf(stderr, "note: %s\n", notes[i].c_str());
+    if (notes.size() > 3)
+        std::fprintf(stderr, "note: %s: %zu more notes (listed in the report)\n", set.c_str(), notes.size() - 3);
+}
 
 constexpr const char* k_description = R"(Reports on the skin space against measured spectra.
 
@@ -55,8 +64,7 @@ void run(const ReportOptions& o) {
     const std::string python = find_plot_python();
     std::vector<MeasuredSet> sets;
     for (const std::string& path : o.spectra) sets.push_back(load_measured_set(path));
-    for (const MeasuredSet& s : sets)
-        for (const std::string& note : s.spectra.notes) std::fprintf(stderr, "note: %s\n", note.c_str());
+    for (size_t i = 0; i < sets.size(); ++i) print_notes(o.spectra[i], sets[i].spectra.notes, o.quiet);
     const ReportTable table = load_report_table(o.table);
     for (const std::string& m : o.maps) {
         MeasuredSet set;
@@ -64,7 +72,7 @@ void run(const ReportOptions& o) {
         set.label = std::filesystem::path(m).stem().string() + " (maps)";
         set.measured_min_nm = set.spectra.wavelength_nm.front();
         set.measured_max_nm = set.spectra.wavelength_nm.back();
-        for (const std::string& note : set.spectra.notes) std::fprintf(stderr, "note: %s\n", note.c_str());
+        print_notes(m, set.spectra.notes, o.quiet);
         set.spectra.notes.clear();  // nothing was filled (the report lists filled spectra from the notes)
         sets.push_back(std::move(set));
     }
@@ -80,8 +88,9 @@ void run(const ReportOptions& o) {
     write_file_atomically(json_path, j.dump(1) + "\n");
     render_report_html(python, json_path, o.output);
     const double total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::fprintf(stderr, "report %s: %s and %s (compute %.1f s, total %.1f s)\n", o.kind.c_str(), o.output.c_str(),
-                 json_path.c_str(), compute_s, total_s);
+    if (!o.quiet)
+        std::fprintf(stderr, "report %s: %s and %s (compute %.1f s, total %.1f s)\n", o.kind.c_str(), o.output.c_str(),
+                     json_path.c_str(), compute_s, total_s);
 }
 
 }  // namespace
@@ -97,6 +106,7 @@ void add_report_command(CLI::App& app) {
     sub->add_option("--spectra", o->spectra, "measured spectra CSV files, one set each");
     sub->add_option("--maps", o->maps, "maps EXR files (skinspace invert IMAGE): their spectra as one more set each");
     sub->add_option("-o,--output", o->output, "output HTML; the JSON goes beside it (.json)")->required();
+    sub->add_flag("-q,--quiet", o->quiet, "no notes or summary on stderr (errors still print)");
     sub->callback([o] { run(*o); });
 }
 
