@@ -8,7 +8,8 @@
 //                             licence beside it): "ACEScg", "ACES2065-1", "sRGB - Texture",
 //                             "Linear Rec.709 (sRGB)" and its aliases ("lin_srgb",
 //                             "Utility - Linear - sRGB", "ACES - ACEScg", ...)
-//   "ocio://..."              OCIO's built-in configs: need OCIO >= 2.2 at build time; with an
+//   "ocio://cg-config-v1.0.0_aces-v1.3_ocio-v2.1"   the same shipped file, on any OCIO
+//   "ocio://..."              other built-in configs: need OCIO >= 2.2 at build time; with an
 //                             older OCIO (Debian 12 has 2.1.2) an error says so and names
 //                             "aces-cg", the same ACES CG config shipped as a file
 //   anything else             a path to a .ocio file, returned unchanged
