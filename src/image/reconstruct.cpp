@@ -1,6 +1,7 @@
 #include "image/reconstruct.h"
 
 #include <algorithm>
+#include <memory>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -13,6 +14,7 @@
 #include "core/clock.h"
 #include "core/format.h"
 #include "core/progress.h"
+#include "image/color_tags.h"
 #include "image/map_layers.h"
 #include "image/working_space.h"
 
@@ -59,7 +61,7 @@ namespace {
 
 std::string band_name(double nm) {
     std::ostringstream s;
-    s << "band." << format_number(nm) << "nm.Y";
+    s << "band_" << format_number(nm) << "nm.Y";  // two parts: layer band_850nm, channel Y
     return s.str();
 }
 
@@ -80,15 +82,22 @@ MapsValidity reconstruct_albedo(const ForwardMap& forward, const std::string& ma
     const bool has_albedo = in.has_channel(kAlbedoLayers[0]) && in.has_channel(kAlbedoLayers[1]) &&
                             in.has_channel(kAlbedoLayers[2]);
     WorkingSpaceConverter convert(options.ocio_config, options.color_space.empty() ? kWorkingColorSpace : options.color_space);
+    // Albedo layers written in another space (invert --output-colorspace) come back to working.
+    std::unique_ptr<WorkingSpaceConverter> albedo_in;
+    if (const std::string cs = in.attribute("colorSpace"); has_albedo && !cs.empty() && cs != kWorkingColorSpace) {
+        albedo_in = std::make_unique<WorkingSpaceConverter>(options.ocio_config, cs);
+        if (albedo_in->identity()) albedo_in.reset();
+    }
 
     std::vector<ExrChannelSpec> channels = {{"R"}, {"G"}, {"B"}};
     for (double b : options.bands_nm) channels.push_back({band_name(b)});
     for (const auto& m : lights)
-        for (const char* c : {".R", ".G", ".B"}) channels.push_back({m.illuminant_name() + c});
+        for (const char* c : {".R", ".G", ".B"}) channels.push_back({"render_" + m.illuminant_name() + c});
     const size_t i_invalid = channels.size();
     channels.push_back({"fit.invalid", true});
     ExrWriteOptions exr = options.exr;
     exr.color_space = convert.source_name();  // the output space (the converter's "source" side)
+    if (const auto c = chromaticities_of_space(exr.color_space)) exr.chromaticities.assign(c->begin(), c->end());
     exr.display_window = in.display_window();
     for (const auto& [k, v] : in.string_attributes())
         if (k.rfind("skinspace:", 0) == 0) exr.attributes[k] = v;
@@ -139,6 +148,14 @@ MapsValidity reconstruct_albedo(const ForwardMap& forward, const std::string& ma
         const size_t n = size_t(rows) * size_t(width);
         in.read_rows(row0, rows, names, src_ptr);
         auto masked_out = [&](size_t i) { return has_mask && !(src[i_mask][i] > 0.5f); };
+        if (albedo_in && has_mask) {
+            std::vector<float> px(3 * n);
+            for (size_t i = 0; i < n; ++i)
+                for (int c = 0; c < 3; ++c) px[3 * i + size_t(c)] = src[i_alb + size_t(c)][i];
+            albedo_in->to_working(px.data(), n);
+            for (size_t i = 0; i < n; ++i)
+                for (int c = 0; c < 3; ++c) src[i_alb + size_t(c)][i] = px[3 * i + size_t(c)];
+        }
         for (size_t i = 0; i < n; ++i) {
             const float p[kParamCount] = {src[0][i], src[1][i], src[2][i], src[3][i], src[4][i]};
             const bool params_ok = check.params_valid(p);

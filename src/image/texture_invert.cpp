@@ -13,6 +13,7 @@
 #include "core/clock.h"
 #include "core/paths.h"
 #include "core/progress.h"
+#include "image/color_tags.h"
 #include "image/map_layers.h"
 #include "image/rgb_reader.h"
 #include "image/working_space.h"
@@ -54,15 +55,24 @@ TextureInvertSummary invert_texture(const Inverter& inverter, const std::string&
     s.height = height;
     s.pixels = uint64_t(width) * uint64_t(height);
 
-    WorkingSpaceConverter convert(options.ocio_config,
-                                  options.color_space.empty() ? reader->default_color_space() : options.color_space);
+    // The file's own colour tags decide when the user names no space (color_tags.h).
+    const InputColorConverter convert(input, options.color_space, options.ocio_config, reader->default_color_space(),
+                                      &s.color_warning);
     s.source_color_space = convert.source_name();
 
     std::vector<float> mask;
     if (!options.mask_path.empty()) mask = read_mask_image(options.mask_path, width, height);
 
+    // The albedo layers in the working space, or in --output-colorspace (e.g. ACEScg for an
+    // ACES pipeline); colorSpace and chromaticities say which, and reconstruct converts back.
+    std::unique_ptr<WorkingSpaceConverter> albedo_out;
+    if (!options.output_color_space.empty())
+        albedo_out = std::make_unique<WorkingSpaceConverter>(options.ocio_config, options.output_color_space);
+    if (albedo_out && albedo_out->identity()) albedo_out.reset();
     ExrWriteOptions exr = options.exr;
-    exr.color_space = kWorkingColorSpace;
+    exr.color_space = albedo_out ? albedo_out->source_name() : std::string(kWorkingColorSpace);
+    if (const auto c = chromaticities_of_space(exr.color_space); c && albedo_out)
+        exr.chromaticities.assign(c->begin(), c->end());
     exr.attributes[kAttrSource] = input;
     exr.attributes[kAttrSourceSpace] = s.source_color_space;
     exr.attributes[kAttrTable] = options.table_path;
@@ -71,7 +81,7 @@ TextureInvertSummary invert_texture(const Inverter& inverter, const std::string&
     exr.attributes[kAttrVersion] = version_string();
     exr.attributes[kAttrCreated] = utc_now_iso8601();
     std::vector<ExrChannelSpec> channels;
-    for (const char* n : kAlbedoLayers) channels.push_back({n, reader->half_exact() && convert.identity()});
+    for (const char* n : kAlbedoLayers) channels.push_back({n, reader->half_exact() && convert.identity() && !albedo_out});
     for (const char* n : kParamLayers) channels.push_back({n, options.half_params});
     channels.push_back({kOcclusionLayer, options.half_params});
     channels.push_back({kResidualLayer, true});
@@ -79,6 +89,9 @@ TextureInvertSummary invert_texture(const Inverter& inverter, const std::string&
     // fit.mask only with a mask (without one every pixel is inverted: a constant layer).
     if (!mask.empty()) channels.push_back({kMaskLayer, true});
     for (const char* n : kUncertaintyLayers) channels.push_back({n, true});
+    // The albedo again as the default R, G, B layer, last, so that any EXR reader (OpenCV, a
+    // viewer) shows the face; it is written from the albedo planes, not copied.
+    for (const char* n : kDefaultRgbLayers) channels.push_back({n, channels[0].half});
     const ExrWindow window = reader->data_window();  // a shifted or cropped EXR keeps its place
     exr.display_window = reader->display_window();
     LayeredExrWriter writer(output, window, channels, exr);  // fails early on an unwritable path
@@ -86,12 +99,14 @@ TextureInvertSummary invert_texture(const Inverter& inverter, const std::string&
     const size_t u0 = mask.empty() ? 11 : 12;  // first uncertainty plane
     const int strip = std::min(options.strip_rows, height);
     const size_t strip_px = size_t(strip) * size_t(width);
-    std::vector<float> rgb(3 * strip_px), todo_rgb(3 * strip_px);
+    std::vector<float> rgb(3 * strip_px), todo_rgb(3 * strip_px), albedo_rgb(albedo_out ? 3 * strip_px : 0);
     std::vector<uint32_t> todo_idx(strip_px);
     std::vector<InverseResult> results(strip_px);
-    std::vector<std::vector<float>> planes(channels.size(), std::vector<float>(strip_px));
+    const size_t n_planes = channels.size() - kDefaultRgbLayers.size();
+    std::vector<std::vector<float>> planes(n_planes, std::vector<float>(strip_px));
     std::vector<const float*> plane_ptr(channels.size());
-    for (size_t c = 0; c < channels.size(); ++c) plane_ptr[c] = planes[c].data();
+    for (size_t c = 0; c < n_planes; ++c) plane_ptr[c] = planes[c].data();
+    for (size_t c = 0; c < kDefaultRgbLayers.size(); ++c) plane_ptr[n_planes + c] = planes[c].data();
     ResidualHistogram hist;
     Progress progress("invert " + input, height, "rows", options.progress, 5.0);
 
@@ -118,15 +133,21 @@ TextureInvertSummary invert_texture(const Inverter& inverter, const std::string&
         }
         inverter.invert(todo, m, results.data(), &s.cache);
         auto t3 = clock::now();
+        const float* albedo = rgb.data();
+        if (albedo_out) {
+            std::copy(rgb.begin(), rgb.begin() + long(3 * n), albedo_rgb.begin());
+            albedo_out->from_working(albedo_rgb.data(), n);
+            albedo = albedo_rgb.data();
+        }
         // Planes: albedo 0-2, params 3-7, occlusion 8, residual 9, in_gamut 10, then with a
         // mask fit.mask 11; the uncertainties follow (the channel order above).
         uint64_t in_gamut = 0, non_finite = 0, non_positive = 0;
 #pragma omp parallel for schedule(static)
         for (long ii = 0; ii < long(n); ++ii) {
             const size_t i = size_t(ii);
-            for (size_t c = 0; c < 3; ++c) planes[c][i] = rgb[3 * i + c];
+            for (size_t c = 0; c < 3; ++c) planes[c][i] = albedo[3 * i + c];
             if (!mask.empty())
-                for (size_t c = 3; c < channels.size(); ++c) planes[c][i] = 0.0f;
+                for (size_t c = 3; c < n_planes; ++c) planes[c][i] = 0.0f;
         }
 #pragma omp parallel for schedule(static) reduction(+ : in_gamut, non_finite, non_positive)
         for (long jj = 0; jj < long(m); ++jj) {

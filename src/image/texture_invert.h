@@ -35,6 +35,7 @@ inline ExrWriteOptions default_map_exr_options() {
 struct TextureInvertOptions {
     std::string color_space;               // source space (OCIO name); "" = the reader's default
     std::string ocio_config;               // "" = $OCIO if set, else the shipped config
+    std::string output_color_space;        // albedo layers' space (OCIO name); "" = working linear Rec.709
     std::string layer;                     // EXR layer of the input ("" = auto)
     std::string mask_path;                 // optional weight image of the same size
     std::string table_path;                // recorded in the output's attributes
@@ -53,6 +54,7 @@ struct TextureInvertOptions {
 struct TextureInvertSummary {
     int width = 0, height = 0;
     std::string source_color_space;
+    std::string color_warning;  // the input's colour tag disagrees with --colorspace, or is unknown
     uint64_t pixels = 0, inverted = 0, in_gamut = 0;
     uint64_t non_finite = 0, non_positive = 0;  // bad input pixels (flagged, in_gamut 0)
     InverterStats cache;                        // method cache: lookups taken, refined, missed

@@ -8,6 +8,7 @@
 #include "core/output_policy.h"
 #include "image/edit_maps.h"
 #include "image/exr_layers.h"
+#include "image/udim.h"
 #include "inverse/maps_csv.h"
 
 namespace skinspace::cli {
@@ -19,14 +20,17 @@ void add_edit_command(CLI::App& app) {
         "clamped to the table's ranges; presets tan, blush, pallor, deocclude; optional --mask with --feather. "
         "Render the result with `skinspace reconstruct`.");
     struct Opts {
-        std::string maps, output, table, mask, preset, compression = "zip";
+        std::vector<std::string> maps;
+        std::string output, table, mask, preset, compression = "zip";
         std::string melanin, eumelanin_ratio, blood, oxygenation, thickness_um, occlusion;
         double feather = 0;
         bool force_table = false;
     };
     auto o = std::make_shared<Opts>();
-    cmd->add_option("maps", o->maps, "maps EXR")->required();
-    cmd->add_option("-o,--output", o->output, "edited maps EXR (written atomically)")->required();
+    cmd->add_option("maps", o->maps, "maps EXR(s), or tile patterns (maps.<UDIM>.exr, maps.####.exr)")->required();
+    cmd->add_option("-o,--output", o->output,
+                    "edited maps EXR (written atomically); with several inputs: the tile token, {stem} or a folder")
+        ->required();
     cmd->add_flag("--force-table", o->force_table,
                   "use --table (or the default) even when the maps record another table's id (skinspace:table_id)");
     cmd->add_option("--table", o->table, "table file (default lut/default.h5; its ranges bound the edits)");
@@ -57,15 +61,22 @@ void add_edit_command(CLI::App& app) {
         if (!o->preset.empty()) opt.description = "preset " + o->preset;
         set_exr_threads(omp_get_max_threads());
         const std::string table_path = o->table.empty() ? default_table_path() : o->table;
-        refuse_output_over_inputs({o->output}, {o->maps, o->mask, table_path});
-        LayeredExrReader probe(o->maps);
+        const std::vector<BatchInput> inputs = expand_inputs(o->maps);
+        const std::vector<std::string> outputs = output_paths(o->output, inputs, "_edited.exr");
+        std::vector<std::string> sources = {table_path, o->mask};
+        for (const BatchInput& in : inputs) sources.push_back(in.path);
+        refuse_output_over_inputs(outputs, sources);  // before any work
+        for (const BatchInput& in : inputs) LayeredExrReader probe(in.path);  // bad maps fail before the table loads
         ForwardMap forward(load_map_table(o->table));
-        // Maps of another table would be rendered with the wrong spectra: refused before work.
-        const std::string table_note = check_maps_table(probe, forward.table(), table_path, o->force_table);
-        if (!table_note.empty()) std::fprintf(stderr, "skinspace: warning: %s\n", table_note.c_str());
-        const MapsValidity v = edit_maps(forward, o->maps, o->output, opt);
-        const std::string bad = v.warning(o->maps, "left unedited");
-        if (!bad.empty()) std::fprintf(stderr, "skinspace: warning: %s\n", bad.c_str());
+        for (size_t t = 0; t < inputs.size(); ++t) {
+            // Maps of another table would be rendered with the wrong spectra: refused before work.
+            const std::string table_note =
+                check_maps_table(LayeredExrReader(inputs[t].path), forward.table(), table_path, o->force_table);
+            if (!table_note.empty()) std::fprintf(stderr, "skinspace: warning: %s\n", table_note.c_str());
+            const MapsValidity v = edit_maps(forward, inputs[t].path, outputs[t], opt);
+            const std::string bad = v.warning(inputs[t].path, "left unedited");
+            if (!bad.empty()) std::fprintf(stderr, "skinspace: warning: %s\n", bad.c_str());
+        }
     });
 }
 

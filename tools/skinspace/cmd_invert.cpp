@@ -1,5 +1,7 @@
 // skinspace invert: RGB albedo (an image, or a CSV of colours) -> skin parameters + occlusion.
 #include <algorithm>
+#include <chrono>
+#include <filesystem>
 #include <cstdio>
 #include <stdexcept>
 
@@ -17,6 +19,10 @@
 #include "image/texture_invert.h"
 #include "inverse/maps_csv.h"
 #include "mlp/skin_mlp.h"
+#include "batch.h"
+#include "core/clock.h"
+#include "image/maps_layout.h"
+#include "image/udim.h"
 
 namespace skinspace::cli {
 
@@ -27,6 +33,19 @@ CacheRefine parse_refine(const std::string& s) {
     if (s == "always") return CacheRefine::always;
     if (s == "untrusted") return CacheRefine::untrusted;
     throw std::invalid_argument("--refine '" + s + "' is not one of: never, untrusted, always");
+}
+
+void print_invert_summary(const TextureInvertSummary& s, const std::string& method, const std::string& tile) {
+    std::fprintf(stderr,
+                 "skinspace: %s%sinverted %llu of %llu pixels (%d x %d, %s -> working linear Rec.709, method %s): "
+                 "%llu in gamut (cache: %llu taken, %llu distinct colours refined, %llu missed), residual dE00 median %.3f p99 %.3f; bad input pixels: %llu non-finite, %llu "
+                 "zero or negative (flagged in_gamut 0); seconds: read %.2f convert %.2f invert %.2f write %.2f\n",
+                 tile.c_str(), tile.empty() ? "" : ": ", (unsigned long long)s.inverted, (unsigned long long)s.pixels,
+                 s.width, s.height, s.source_color_space.c_str(), method.c_str(), (unsigned long long)s.in_gamut,
+                 (unsigned long long)s.cache.taken, (unsigned long long)s.cache.refined_distinct,
+                 (unsigned long long)s.cache.misses, s.residual_median_de00, s.residual_p99_de00,
+                 (unsigned long long)s.non_finite, (unsigned long long)s.non_positive, s.seconds_read, s.seconds_convert,
+                 s.seconds_invert, s.seconds_write);
 }
 
 }  // namespace
@@ -42,21 +61,31 @@ void add_invert_command(CLI::App& app) {
         "blood, oxygenation, thickness_um, occlusion, residual_de00 (CIEDE2000 of the fit), in_gamut (1 = explained "
         "within 1 dE00), uncertainty_<name> (spread among colours within ~1 dE00, natural units).");
     struct Opts {
-        std::string image, table, rgb_csv, output, method, colorspace, ocio_config, mask, layer, previews, mlp;
-        std::string refine = "untrusted", compression = "piz";
+        std::vector<std::string> images;
+        std::string table, rgb_csv, output, method, colorspace, ocio_config, mask, layer, previews, mlp, output_colorspace;
+        std::string refine = "untrusted", compression = "piz", layout = "multi";
         int strip_rows = 64, zip_level = 4;
         double unoccluded = PosteriorOptions{}.unoccluded_fraction;
         bool quiet = false, full_float = false;
     };
     auto o = std::make_shared<Opts>();
-    cmd->add_option("image", o->image, "input image (EXR, PNG, JPEG, TIFF); or use --rgb-csv");
+    cmd->add_option("image", o->images,
+                    "input image(s) (EXR, PNG, JPEG, TIFF), or tile patterns: face.<UDIM>.exr, face.<UVTILE>.exr, "
+                    "face.%04d.exr, face.####.exr; several in one call load the table and cache once. Or use --rgb-csv");
     cmd->add_option("--table", o->table, "table file (default lut/default.h5)");
     cmd->add_option("--rgb-csv", o->rgb_csv, "colour CSV with columns r,g,b (instead of an image)");
     cmd->add_option("--colorspace", o->colorspace,
-                    "OCIO colour space of the input (names of the shipped config, or of --ocio-config / $OCIO). "
-                    "Default: images: EXR and float TIFF \"Linear Rec.709 (sRGB)\", 8/16-bit files \"sRGB - Texture\"; "
-                    "CSV: \"Linear Rec.709 (sRGB)\"");
-    cmd->add_option("--ocio-config", o->ocio_config, "OCIO config for --colorspace (default: $OCIO, else the shipped one)");
+                    "OCIO colour space of the input (a name, alias or role of the shipped config, or of --ocio-config / $OCIO). "
+                    "Default: the file's own tags (EXR colorSpace / oiio:ColorSpace, else its chromaticities, converted with "
+                    "Bradford adaptation; PNG/JPEG/TIFF: OIIO's colour space from ICC / EXIF), else the config's roles: EXR and "
+                    "float TIFF scene_linear, 8/16-bit files texture_paint (shipped config: \"Linear Rec.709 (sRGB)\", "
+                    "\"sRGB - Texture\"); CSV: \"Linear Rec.709 (sRGB)\". A tag that disagrees with --colorspace is a warning");
+    cmd->add_option("--ocio-config", o->ocio_config,
+                    "OCIO config: a .ocio path, or a shipped one by name: skinspace, aces-cg (the ACES CG config; "
+                    "ocio:// built-ins need OCIO >= 2.2). Default: $OCIO, else the shipped skinspace config");
+    cmd->add_option("--output-colorspace", o->output_colorspace,
+                    "image mode: OCIO space of the maps' albedo (R, G, B and albedo.*), e.g. ACEScg; the EXR's "
+                    "colorSpace and chromaticities match (default: the working \"Linear Rec.709 (sRGB)\")");
     cmd->add_option("--method", o->method,
                     "cache (default for images): trilinear lookup in the RGB cache <table>.cache (built and saved "
                     "when absent), the fit where the cache cell is untrusted; flann (default for CSV): kNN over the "
@@ -83,14 +112,20 @@ void add_invert_command(CLI::App& app) {
                     "carries no occlusion (o = 1); otherwise o ~ U[0.3, 1]. Towards 1, dark colours read as melanin; "
                     "towards 0, as occlusion. In [0, 1), default 0.5 (methods flann and cache)")
         ->check(CLI::Range(0.0, 0.999));
+    cmd->add_option("--layout", o->layout,
+                    "image mode: multi (default: one multi-layer EXR) or per-map (-o names a folder: albedo.exr, "
+                    "melanin.exr, ..., occlusion.exr, residual_de00.exr, uncertainty_<map>.exr, one channel Y each)")
+        ->check(CLI::IsMember({"multi", "per-map"}));
     cmd->add_flag("-q,--quiet", o->quiet, "no progress or summary on stderr");
-    cmd->add_option("-o,--output", o->output, "output (maps EXR for an image, CSV for --rgb-csv; written atomically)")
+    cmd->add_option("-o,--output", o->output,
+                    "output (maps EXR for an image, CSV for --rgb-csv; written atomically). With several inputs or a "
+                    "pattern: the same tile token (maps.<UDIM>.exr), {stem} (out/{stem}_maps.exr) or a folder (out/)")
         ->required();
     cmd->callback([o]() {
-        if (o->image.empty() == o->rgb_csv.empty())
-            throw std::invalid_argument(o->image.empty() ? "give an input image or --rgb-csv C.csv"
-                                                         : "give either an input image or --rgb-csv, not both");
-        const bool image = !o->image.empty();
+        if (o->images.empty() == o->rgb_csv.empty())
+            throw std::invalid_argument(o->images.empty() ? "give an input image or --rgb-csv C.csv"
+                                                          : "give either an input image or --rgb-csv, not both");
+        const bool image = !o->images.empty();
         InverterSetup setup;
         setup.method = o->method.empty() ? (image ? InverseMethod::cache : InverseMethod::flann)
                                          : parse_inverse_method(o->method);  // throws listing the names
@@ -104,8 +139,9 @@ void add_invert_command(CLI::App& app) {
             // Before any work: -o naming an input would destroy it (an image, table, cache, weights).
             const std::string table_path = o->table.empty() ? default_table_path() : o->table;
             const std::string mlp_path = o->mlp.empty() ? mlp_path_for(table_path) : o->mlp;
-            refuse_output_over_inputs({o->output},
-                                      {o->image, o->rgb_csv, o->mask, table_path, cache_path_for(table_path), mlp_path});
+            std::vector<std::string> sources = {o->rgb_csv, o->mask, table_path, cache_path_for(table_path), mlp_path};
+            sources.insert(sources.end(), o->images.begin(), o->images.end());
+            refuse_output_over_inputs({o->output}, sources);
         }
         if (!o->previews.empty()) prepare_previews_dir(o->previews);
         if (o->refine != "untrusted" && method != InverseMethod::cache && method != InverseMethod::mlp)
@@ -134,6 +170,7 @@ void add_invert_command(CLI::App& app) {
         TextureInvertOptions opt;
         opt.color_space = o->colorspace;
         opt.ocio_config = o->ocio_config;
+        opt.output_color_space = o->output_colorspace;
         opt.layer = o->layer;
         opt.mask_path = o->mask;
         opt.table_path = o->table.empty() ? default_table_path() : o->table;
@@ -142,9 +179,25 @@ void add_invert_command(CLI::App& app) {
         opt.exr.compression = o->compression;
         opt.exr.zip_level = o->zip_level;
         opt.half_params = !o->full_float;
-        // Open the input first: a bad image fails before the table and cache are loaded.
+        // Expand the patterns and open every input first: a bad image fails before the table and
+        // cache are loaded, which then serve every tile.
+        const std::vector<BatchInput> inputs = expand_inputs(o->images);
+        const bool per_map = o->layout == "per-map";
+        // per-map: each output is a folder; the maps go through a multi-layer file inside it.
+        std::string out_arg = o->output;
+        while (per_map && out_arg.size() > 1 && out_arg.back() == '/') out_arg.pop_back();
+        std::vector<std::string> outputs;
+        if (per_map && inputs.size() == 1) outputs = {out_arg};
+        else if (per_map && !has_tile_pattern(out_arg) && out_arg.find("{stem}") == std::string::npos)
+            outputs = output_paths(out_arg + "/{stem}", inputs, "");
+        else outputs = output_paths(out_arg, inputs, "_maps.exr");
         {
-            const auto probe = open_rgb_image(o->image, o->layer);
+            std::vector<std::string> sources = {o->mask};
+            for (const BatchInput& in : inputs) sources.push_back(in.path);
+            refuse_output_over_inputs(outputs, sources);
+        }
+        for (const BatchInput& in : inputs) {
+            const auto probe = open_rgb_image(in.path, o->layer);
             // A strip costs ~470 bytes a pixel (measured: --strip-rows 1048576 on 4096^2, 7.9 GB).
             const double strip_px = double(probe->width()) * double(std::min(o->strip_rows, probe->height()));
             check_memory_budget(uint64_t(strip_px * 512.0),
@@ -152,28 +205,32 @@ void add_invert_command(CLI::App& app) {
                                     std::to_string(probe->width()) + " pixels wide",
                                 "lower --strip-rows (default 64)", false);
         }
+        const auto t_start = std::chrono::steady_clock::now();
         const auto inverter = make_inverter(setup);
-        const TextureInvertSummary s = invert_texture(*inverter, o->image, o->output, opt);
-        if (!o->quiet)
-            std::fprintf(stderr,
-                         "skinspace: inverted %llu of %llu pixels (%d x %d, %s -> working linear Rec.709, method %s): "
-                         "%llu in gamut (cache: %llu taken, %llu distinct colours refined, %llu missed), residual dE00 median %.3f p99 %.3f; bad input pixels: %llu non-finite, %llu "
-                         "zero or negative (flagged in_gamut 0); seconds: read %.2f convert %.2f invert %.2f write %.2f\n",
-                         (unsigned long long)s.inverted, (unsigned long long)s.pixels, s.width, s.height,
-                         s.source_color_space.c_str(), inverse_method_name(method), (unsigned long long)s.in_gamut,
-                         (unsigned long long)s.cache.taken, (unsigned long long)s.cache.refined_distinct,
-                         (unsigned long long)s.cache.misses,
-                         s.residual_median_de00, s.residual_p99_de00, (unsigned long long)s.non_finite,
-                         (unsigned long long)s.non_positive, s.seconds_read, s.seconds_convert, s.seconds_invert,
-                         s.seconds_write);
-        if (o->previews.empty()) return;
-        try {
-            write_map_previews(o->output, o->previews);
-        } catch (...) {
-            // Previews are part of the output: without them the run failed, so it leaves nothing.
-            if (resolve_output(o->output).kind == OutputKind::replace_atomically) std::remove(o->output.c_str());
-            throw;
+        BatchTotals total;
+        for (size_t t = 0; t < inputs.size(); ++t) {
+            const std::string multi = per_map ? outputs[t] + "/.all_maps.exr" : outputs[t];
+            if (per_map) std::filesystem::create_directories(outputs[t]);
+            const TextureInvertSummary s = invert_texture(*inverter, inputs[t].path, multi, opt);
+            if (!s.color_warning.empty()) std::fprintf(stderr, "skinspace: warning: %s\n", s.color_warning.c_str());
+            total.add(s);
+            if (!o->quiet)
+                print_invert_summary(s, inverse_method_name(method), inputs.size() > 1 ? inputs[t].path + " -> " + outputs[t] : "");
+            if (!o->previews.empty()) {
+                try {
+                    write_map_previews(multi, inputs.size() > 1 ? o->previews + "/" + stem_of(inputs[t].path) : o->previews);
+                } catch (...) {
+                    // Previews are part of the output: without them the run failed, so it leaves nothing.
+                    if (resolve_output(multi).kind == OutputKind::replace_atomically) std::remove(multi.c_str());
+                    throw;
+                }
+            }
+            if (per_map) {
+                split_maps_per_layer(multi, outputs[t], o->compression);
+                std::filesystem::remove(multi);
+            }
         }
+        if (!o->quiet && inputs.size() > 1) print_batch_total(total, inputs.size(), seconds_since(t_start));
     });
 }
 

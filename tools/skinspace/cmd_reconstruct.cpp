@@ -9,6 +9,7 @@
 #include "core/paths.h"
 #include "core/output_policy.h"
 #include "image/exr_layers.h"
+#include "image/udim.h"
 #include "image/reconstruct.h"
 #include "inverse/maps_csv.h"
 
@@ -18,20 +19,25 @@ void add_reconstruct_command(CLI::App& app) {
     auto* cmd = app.add_subcommand(
         "reconstruct",
         "Maps EXR (from `skinspace invert` or `edit`) -> albedo EXR through the forward map: R, G, B, plus "
-        "band.<nm>nm.Y reflectance layers (--bands) and <illuminant>.R/G/B renders under other lights (--illuminant).");
+        "band_<nm>nm.Y reflectance layers (--bands) and render_<illuminant>.R/G/B renders under other lights (--illuminant).");
     struct Opts {
-        std::string maps, output, table, colorspace, ocio_config, bands, illuminants, occlusion = "keep",
+        std::vector<std::string> maps;
+        std::string output, table, colorspace, ocio_config, bands, illuminants, occlusion = "keep",
                                                                                       compression = "zip";
         bool quiet = false, force_table = false;
     };
     auto o = std::make_shared<Opts>();
-    cmd->add_option("maps", o->maps, "maps EXR")->required();
-    cmd->add_option("-o,--output", o->output, "albedo EXR (written atomically)")->required();
+    cmd->add_option("maps", o->maps, "maps EXR(s), or tile patterns (maps.<UDIM>.exr, maps.####.exr)")->required();
+    cmd->add_option("-o,--output", o->output,
+                    "albedo EXR (written atomically); with several inputs: the tile token, {stem} or a folder")
+        ->required();
     cmd->add_flag("--force-table", o->force_table,
                   "use --table (or the default) even when the maps record another table's id (skinspace:table_id)");
     cmd->add_option("--table", o->table, "table file (default lut/default.h5)");
-    cmd->add_option("--colorspace", o->colorspace, "OCIO space of R, G, B and the renders (default \"Linear Rec.709 (sRGB)\")");
-    cmd->add_option("--ocio-config", o->ocio_config, "OCIO config (default: $OCIO, else the shipped one)");
+    cmd->add_option("--output-colorspace,--colorspace", o->colorspace,
+                    "OCIO space of R, G, B and the renders, e.g. ACEScg (default \"Linear Rec.709 (sRGB)\"); the EXR's "
+                    "chromaticities and colorSpace attributes say which");
+    cmd->add_option("--ocio-config", o->ocio_config, "OCIO config: a .ocio path or skinspace | aces-cg (default: $OCIO, else the shipped one)");
     cmd->add_option("--bands", o->bands, "reflectance bands in nm: 850,940 or 700:1000:50 (within the table's wavelengths)");
     cmd->add_option("--illuminant", o->illuminants,
                     "comma-separated CIE illuminants for extra renders, e.g. A,FL11,LED-B3 (see `skinspace color --help`)");
@@ -53,15 +59,22 @@ void add_reconstruct_command(CLI::App& app) {
         opt.exr.compression = o->compression;
         set_exr_threads(omp_get_max_threads());
         const std::string table_path = o->table.empty() ? default_table_path() : o->table;
-        refuse_output_over_inputs({o->output}, {o->maps, table_path});
-        LayeredExrReader probe(o->maps);  // a bad maps file fails before the table loads
+        const std::vector<BatchInput> inputs = expand_inputs(o->maps);
+        const std::vector<std::string> outputs = output_paths(o->output, inputs, "_albedo.exr");
+        std::vector<std::string> sources = {table_path};
+        for (const BatchInput& in : inputs) sources.push_back(in.path);
+        refuse_output_over_inputs(outputs, sources);  // before any work
+        for (const BatchInput& in : inputs) LayeredExrReader probe(in.path);  // bad maps fail before the table loads
         ForwardMap forward(load_map_table(o->table));
-        // Maps of another table would be rendered with the wrong spectra: refused before work.
-        const std::string table_note = check_maps_table(probe, forward.table(), table_path, o->force_table);
-        if (!table_note.empty()) std::fprintf(stderr, "skinspace: warning: %s\n", table_note.c_str());
-        const MapsValidity v = reconstruct_albedo(forward, o->maps, o->output, opt);
-        const std::string bad = v.warning(o->maps, "rendered 0 and flagged in fit.invalid");
-        if (!bad.empty()) std::fprintf(stderr, "skinspace: warning: %s\n", bad.c_str());
+        for (size_t t = 0; t < inputs.size(); ++t) {
+            // Maps of another table would be rendered with the wrong spectra: refused before work.
+            const std::string table_note =
+                check_maps_table(LayeredExrReader(inputs[t].path), forward.table(), table_path, o->force_table);
+            if (!table_note.empty()) std::fprintf(stderr, "skinspace: warning: %s\n", table_note.c_str());
+            const MapsValidity v = reconstruct_albedo(forward, inputs[t].path, outputs[t], opt);
+            const std::string bad = v.warning(inputs[t].path, "rendered 0 and flagged in fit.invalid");
+            if (!bad.empty()) std::fprintf(stderr, "skinspace: warning: %s\n", bad.c_str());
+        }
     });
 }
 
