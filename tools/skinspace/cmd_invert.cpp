@@ -52,7 +52,7 @@ void add_invert_command(CLI::App& app) {
         "invert",
         "RGB albedo -> skin parameters and occlusion o (rgb = o * albedo(parameters)).\n"
         "Image mode: `skinspace invert IMAGE -o maps.exr`: EXR (half/float, any layer), PNG, JPEG, TIFF; "
-        "writes one multi-layer EXR (albedo.R/G/B in linear Rec.709, params.*, fit.residual_de00, fit.in_gamut, "
+        "writes one multi-layer EXR (the albedo as the default R, G, B and albedo.R/G/B, in linear Rec.709 or --output-colorspace; params.*, fit.residual_de00, fit.in_gamut, "
         "fit.mask, uncertainty.*), lossless, streamed in strips.\n"
         "CSV mode: `skinspace invert --rgb-csv C.csv -o P.csv`: columns r,g,b -> r,g,b, melanin, eumelanin_ratio, "
         "blood, oxygenation, thickness_um, occlusion, residual_de00 (CIEDE2000 of the fit), in_gamut (1 = explained "
