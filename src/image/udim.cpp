@@ -150,7 +150,9 @@ std::vector<std::string> output_paths(const std::string& output, const std::vect
         if (!seen.insert(c).second)
             throw std::invalid_argument("two inputs would both be written to '" + outs.back() +
                                         "': use {stem} or the tile token in the output");
-        if (in_paths.count(c)) throw std::invalid_argument("output '" + outs.back() + "' is also an input");
+        if (in_paths.count(c))  // the same words as core/output_policy.h's check of every command
+            throw std::runtime_error("output '" + outs.back() + "' is the same file as input '" + in.path +
+                                     "'; writing it would destroy the input: give another output path with -o");
     }
     return outs;
 }

@@ -33,16 +33,6 @@ double warp_forward(Warp w, double v) {
     return v;
 }
 
-double warp_inverse(Warp w, double u) {
-    switch (w) {
-        case Warp::linear: return u;
-        case Warp::sqrt: return u * u;
-        case Warp::cbrt: return u * u * u;
-        case Warp::quartic_root: return (u * u) * (u * u);
-    }
-    return u;
-}
-
 std::vector<double> Axis::values() const {
     std::vector<double> v(static_cast<size_t>(nodes));
     double a = u_min(), b = u_max();

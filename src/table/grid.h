@@ -20,9 +20,10 @@ enum class Warp { linear, sqrt, cbrt, quartic_root };
 Warp parse_warp(const std::string& name);
 const char* warp_name(Warp w);
 double warp_forward(Warp w, double value);  // value -> u
-double warp_inverse(Warp w, double u);      // u -> value
-// The same in float, inline and branch-light for batch lookups (the RGB cache).
-inline float warp_inverse_f(Warp w, float u) {
+// u -> value, in double or float; inline, so that the RGB cache's vectorised batch lookup
+// (float) and everything else (double) share one definition.
+template <typename T>
+inline T warp_inverse_t(Warp w, T u) {
     switch (w) {
         case Warp::linear: return u;
         case Warp::sqrt: return u * u;
@@ -31,6 +32,8 @@ inline float warp_inverse_f(Warp w, float u) {
     }
     return u;
 }
+inline double warp_inverse(Warp w, double u) { return warp_inverse_t(w, u); }
+inline float warp_inverse_f(Warp w, float u) { return warp_inverse_t(w, u); }
 
 struct Axis {
     std::string name;      // parameter name, e.g. "melanin"

@@ -22,14 +22,14 @@ _skinspace() {
         color) opts="--illuminant --observer" ;;
         absorption) opts="--melanin --eumelanin-ratio --blood --oxygenation --wavelengths --model" ;;
         simulate) opts="--melanin --eumelanin-ratio --blood --oxygenation --thickness-um --walks --estimator --boundary --seed --wavelengths --model" ;;
-        bake) opts="--config -o --output --shard --quiet --keep-checkpoints" ;;
+        bake) opts="--config -o --output --shard --quiet --keep-checkpoints --force --yes" ;;
         merge) opts="-o --output" ;;
         info) opts="--json" ;;
         forward) opts="--table --params-csv --spectrum --method --mlp -o --output" ;;
         invert) opts="--table --rgb-csv --colorspace --ocio-config --output-colorspace --method --mlp --refine --mask --layer --previews --compression --zip-level --float --strip-rows --unoccluded-prior --layout -q --quiet -o --output" ;;
         build-cache) opts="--table --resolution --min-occlusion -o --output" ;;
-        reconstruct) opts="-o --output --table --output-colorspace --colorspace --ocio-config --bands --illuminant --occlusion --compression -q --quiet" ;;
-        edit) opts="-o --output --table --preset --melanin --eumelanin-ratio --blood --oxygenation --thickness-um --occlusion --mask --feather --compression" ;;
+        reconstruct) opts="-o --output --table --force-table --output-colorspace --colorspace --ocio-config --bands --illuminant --occlusion --compression -q --quiet" ;;
+        edit) opts="-o --output --table --force-table --preset --melanin --eumelanin-ratio --blood --oxygenation --thickness-um --occlusion --mask --feather --compression" ;;
         demo) opts="-o --output --table --size --seed --method --previews -q --quiet" ;;
         report) opts="--table --spectra --maps -o --output -q --quiet" ;;
         train-mlp) opts="--table -o --output --seed --samples --typical-fraction --encoder-hidden --decoder-hidden --decoder-epochs --encoder-epochs --batch --learning-rate --min-occlusion --color-weight --w-param --w-cycle --w-smooth --smooth-step -q --quiet" ;;
