@@ -12,10 +12,12 @@ namespace skinspace {
 // Throws std::runtime_error naming the path when:
 //  - a PNG has no IEND chunk in its last 4 KiB (truncated), or declares more than 1100 decoded
 //    bytes per file byte (deflate cannot exceed ~1032:1: the header lies or data is missing);
+//  - a TIFF declares more than 8 decoded bytes per file byte (uncompressed, `compression`
+//    "none": 8 for a 1-bit image) or more than 5000 (compressed: LZW and deflate stay below);
 //  - a JPEG does not start with SOI (FF D8) or has no EOI marker (FF D9) in its last 4 KiB
 //    (inside entropy-coded data FF is always followed by 00 or a restart marker, so a cut file
 //    has none there).
 void check_image_integrity(const std::string& path, const std::string& format, long long width, long long height,
-                           int channels, size_t bytes_per_channel);
+                           int channels, size_t bytes_per_channel, const std::string& compression = "");
 
 }  // namespace skinspace

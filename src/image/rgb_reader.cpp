@@ -141,7 +141,8 @@ public:
         // file can hold, and the file complete (a JPEG cut short decodes its missing rows as grey).
         check_image_dimensions(path, spec.width, spec.height);
         m_data = m_display = ExrWindow{0, 0, spec.width - 1, spec.height - 1};
-        check_image_integrity(path, format, spec.width, spec.height, spec.nchannels, spec.format.size());
+        check_image_integrity(path, format, spec.width, spec.height, spec.nchannels, spec.format.size(),
+                              spec.get_string_attribute("compression"));
         m_format = m_in->format_name();
         const bool is_float = spec.format.basetype == OIIO::TypeDesc::FLOAT || spec.format.basetype == OIIO::TypeDesc::HALF ||
                               spec.format.basetype == OIIO::TypeDesc::DOUBLE;
