@@ -25,7 +25,7 @@ const Eigen::Vector3d kWhite(kWhiteF[0], kWhiteF[1], kWhiteF[2]);
 constexpr double kPi = 3.14159265358979323846;
 
 // Error budget of the float path against double on the same float XYZ, from the unit roundoff
-// u = 2^-24 = 6.0e-8 (first order). f(t) = cbrt(t) costs < 2u relative (fast_math_f.h: 1e-7)
+// u = 2^-24 = 6.0e-8 (first order). f(t) = cbrt(t) costs < 2u relative (core/fast_math.h: 1e-7)
 // and is at most ~1.3 over the test's colours, so |df| < 1.6e-7; a* = 500 (fx - fy) and
 // b* = 200 (fy - fz) amplify that to |da*| < 1.6e-4, |db*| < 6.2e-5, |dL*| < 116 |df| = 1.8e-5.
 // The difference of two colours moves by at most twice that (Euclidean 3.4e-4), and dE00 is
