@@ -43,9 +43,6 @@ struct InverterSetup {
 // What a batch took (method cache; zero for the others).
 struct InverterStats {
     size_t colors = 0, taken = 0, refined_distinct = 0, misses = 0;
-    void add(const InverterStats& o) {
-        colors += o.colors, taken += o.taken, refined_distinct += o.refined_distinct, misses += o.misses;
-    }
 };
 
 // The loaded pieces an inverter works on; a caller that keeps them (the Python Table, a batch
