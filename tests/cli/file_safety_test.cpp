@@ -32,15 +32,8 @@ class FileSafety : public ::testing::Test {
 protected:
     static void SetUpTestSuite() {
         s_dir = std::make_unique<testing::TempDir>();
-        const std::string cfg = s_dir->file("bake.toml");
-        std::ofstream(cfg) << "[bake]\nmodel = \"" << testing::root() << "/config/model.toml\"\nseed = 5\n"
-                           << "walks = 2000\npca_components = 4\nwavelengths = \"380:1000:40\"\n"
-                           << "[grid.melanin]\nnodes = 3\nwarp = \"cbrt\"\n[grid.eumelanin_ratio]\nnodes = 2\nwarp = \"linear\"\n"
-                           << "[grid.blood]\nnodes = 3\nwarp = \"quartic_root\"\n[grid.oxygenation]\nnodes = 2\nwarp = \"linear\"\n"
-                           << "[grid.thickness_um]\nnodes = 2\nwarp = \"sqrt\"\n";
-        s_table = s_dir->file("t.h5");
-        auto r = testing::run_cli("bake --quiet --config " + q(cfg) + " -o " + q(s_table), s_dir->path());
-        ASSERT_EQ(r.exit_code, 0) << r.err;
+        s_table = testing::bake_tiny_table(*s_dir);
+        ASSERT_FALSE(s_table.empty());
         // The CLI's own footprint (shared libraries + start-up): RSS bounds are relative to it.
         s_baseline_kb = run_measured("--version", s_dir->path()).peak_rss_kb;
         s_root = ::geteuid() == 0;

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <string>
 #include <sys/resource.h>
@@ -11,6 +12,7 @@
 #include <unistd.h>
 
 #include "support/cli.h"
+#include "support/temp_dir.h"
 
 namespace skinspace::testing {
 
@@ -65,6 +67,21 @@ inline void expect_one_line_error(const CliResult& r, const std::string& needle,
     EXPECT_EQ(r.err.rfind("skinspace: error: ", 0), 0u) << what << "\n" << r.err;
     EXPECT_NE(r.err.find(needle), std::string::npos) << what << ": expected '" << needle << "' in: " << r.err;
     EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << what << ": more than one line: " << r.err;
+}
+
+// Bakes the file-safety tests' tiny table (3 x 2 x 3 x 2 x 2 nodes, 2000 walks, 380-1000 nm in
+// 40 nm steps, seed 5) into dir/t.h5 by the CLI and returns its path; an empty path (with a
+// test failure) when the bake fails.
+inline std::string bake_tiny_table(const TempDir& dir) {
+    const std::string cfg = dir.file("bake.toml"), table = dir.file("t.h5");
+    std::ofstream(cfg) << "[bake]\nmodel = \"" << root() << "/config/model.toml\"\nseed = 5\n"
+                       << "walks = 2000\npca_components = 4\nwavelengths = \"380:1000:40\"\n"
+                       << "[grid.melanin]\nnodes = 3\nwarp = \"cbrt\"\n[grid.eumelanin_ratio]\nnodes = 2\nwarp = \"linear\"\n"
+                       << "[grid.blood]\nnodes = 3\nwarp = \"quartic_root\"\n[grid.oxygenation]\nnodes = 2\nwarp = \"linear\"\n"
+                       << "[grid.thickness_um]\nnodes = 2\nwarp = \"sqrt\"\n";
+    const auto r = run_cli("bake --quiet --config '" + cfg + "' -o '" + table + "'", dir.path());
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return r.exit_code == 0 ? table : std::string();
 }
 
 }  // namespace skinspace::testing
