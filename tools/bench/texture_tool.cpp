@@ -28,6 +28,7 @@
 #include "core/paths.h"
 #include "image/demo.h"
 #include "image/demo_face.h"
+#include "child_process.h"
 #include "image/exr_layers.h"
 #include "inverse/maps_csv.h"
 
@@ -35,33 +36,9 @@ using namespace skinspace;
 
 namespace {
 
-struct Run {
-    double seconds = 0;
-    double peak_rss_mb = 0;
-    int status = 0;
-};
-
-Run run_child(const std::vector<std::string>& args) {
-    std::vector<char*> argv;
-    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    const auto t0 = std::chrono::steady_clock::now();
-    const pid_t pid = fork();
-    if (pid < 0) throw std::runtime_error("fork failed");
-    if (pid == 0) {
-        execv(argv[0], argv.data());
-        std::perror("execv");
-        _exit(127);
-    }
-    int status = 0;
-    rusage ru{};
-    wait4(pid, &status, 0, &ru);
-    Run r;
-    r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    r.peak_rss_mb = double(ru.ru_maxrss) / 1024.0;
-    r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    return r;
-}
+using bench::ChildRun;
+using Run = ChildRun;
+using bench::run_child;
 
 double median(std::vector<double> v) {
     std::sort(v.begin(), v.end());
@@ -117,14 +94,14 @@ int main(int argc, char** argv) try {
     const Run warm = run_child(args);
     if (warm.status != 0) throw std::runtime_error("the warm-up run failed (exit " + std::to_string(warm.status) + ")");
     std::printf("  warm-up %.2f s (includes a cache build if there was none), peak RSS %.0f MB\n", warm.seconds,
-                warm.peak_rss_mb);
+                warm.peak_rss_mb());
     std::vector<double> secs, rss;
     for (int r = 0; r < repeats; ++r) {
         const Run run = run_child(args);
         if (run.status != 0) throw std::runtime_error("run " + std::to_string(r) + " failed");
         secs.push_back(run.seconds);
-        rss.push_back(run.peak_rss_mb);
-        std::printf("  run %d: %.2f s, peak RSS %.0f MB\n", r + 1, run.seconds, run.peak_rss_mb);
+        rss.push_back(run.peak_rss_mb());
+        std::printf("  run %d: %.2f s, peak RSS %.0f MB\n", r + 1, run.seconds, run.peak_rss_mb());
     }
     std::printf("median: %.2f s end-to-end (read, convert, invert, write), peak RSS %.0f MB, output %.1f MB\n",
                 median(secs), median(rss), double(std::filesystem::file_size(output)) / 1e6);

@@ -16,37 +16,17 @@
 #include <unistd.h>
 #include <vector>
 
+#include "child_process.h"
 #include "image/exr_layers.h"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-struct Run {
-    double seconds = 0;
-    long peak_rss_kb = 0;
-    int status = 0;
-};
+using skinspace::bench::ChildRun;
+using Run = ChildRun;
 
-Run run(const std::vector<std::string>& args) {
-    const auto t0 = std::chrono::steady_clock::now();
-    const pid_t pid = fork();
-    if (pid == 0) {
-        std::vector<char*> argv;
-        for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-        argv.push_back(nullptr);
-        execv(argv[0], argv.data());
-        _exit(127);
-    }
-    int status = 0;
-    rusage ru{};
-    wait4(pid, &status, 0, &ru);
-    Run r;
-    r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    r.peak_rss_kb = ru.ru_maxrss;
-    r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    return r;
-}
+Run run(const std::vector<std::string>& args) { return skinspace::bench::run_child(args); }
 
 void write_tile(const std::string& path, int n, int tile) {
     std::vector<float> r(size_t(n) * n), g(r.size()), b(r.size());
