@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "commands.h"
+#include "maps_batch.h"
 #include "core/paths.h"
 #include "core/output_policy.h"
 #include "image/edit_maps.h"
@@ -60,23 +61,10 @@ void add_edit_command(CLI::App& app) {
         opt.exr.compression = o->compression;
         if (!o->preset.empty()) opt.description = "preset " + o->preset;
         set_exr_threads(omp_get_max_threads());
-        const std::string table_path = o->table.empty() ? default_table_path() : o->table;
-        const std::vector<BatchInput> inputs = expand_inputs(o->maps);
-        const std::vector<std::string> outputs = output_paths(o->output, inputs, "_edited.exr");
-        std::vector<std::string> sources = {table_path, o->mask};
-        for (const BatchInput& in : inputs) sources.push_back(in.path);
-        refuse_output_over_inputs(outputs, sources);  // before any work
-        for (const BatchInput& in : inputs) LayeredExrReader probe(in.path);  // bad maps fail before the table loads
-        ForwardMap forward(load_map_table(o->table));
-        for (size_t t = 0; t < inputs.size(); ++t) {
-            // Maps of another table would be rendered with the wrong spectra: refused before work.
-            const std::string table_note =
-                check_maps_table(LayeredExrReader(inputs[t].path), forward.table(), table_path, o->force_table);
-            if (!table_note.empty()) std::fprintf(stderr, "skinspace: warning: %s\n", table_note.c_str());
-            const MapsValidity v = edit_maps(forward, inputs[t].path, outputs[t], opt);
-            const std::string bad = v.warning(inputs[t].path, "left unedited");
-            if (!bad.empty()) std::fprintf(stderr, "skinspace: warning: %s\n", bad.c_str());
-        }
+        MapsBatch batch{o->maps, o->output, o->table, "_edited.exr", {o->mask}, o->force_table, "left unedited"};
+        run_maps_batch(batch, [&](const ForwardMap& forward, const std::string& in, const std::string& out) {
+            return edit_maps(forward, in, out, opt);
+        });
     });
 }
 

@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "commands.h"
+#include "maps_batch.h"
 #include "core/paths.h"
 #include "core/output_policy.h"
 #include "image/exr_layers.h"
@@ -58,23 +59,10 @@ void add_reconstruct_command(CLI::App& app) {
         opt.progress = !o->quiet;
         opt.exr.compression = o->compression;
         set_exr_threads(omp_get_max_threads());
-        const std::string table_path = o->table.empty() ? default_table_path() : o->table;
-        const std::vector<BatchInput> inputs = expand_inputs(o->maps);
-        const std::vector<std::string> outputs = output_paths(o->output, inputs, "_albedo.exr");
-        std::vector<std::string> sources = {table_path};
-        for (const BatchInput& in : inputs) sources.push_back(in.path);
-        refuse_output_over_inputs(outputs, sources);  // before any work
-        for (const BatchInput& in : inputs) LayeredExrReader probe(in.path);  // bad maps fail before the table loads
-        ForwardMap forward(load_map_table(o->table));
-        for (size_t t = 0; t < inputs.size(); ++t) {
-            // Maps of another table would be rendered with the wrong spectra: refused before work.
-            const std::string table_note =
-                check_maps_table(LayeredExrReader(inputs[t].path), forward.table(), table_path, o->force_table);
-            if (!table_note.empty()) std::fprintf(stderr, "skinspace: warning: %s\n", table_note.c_str());
-            const MapsValidity v = reconstruct_albedo(forward, inputs[t].path, outputs[t], opt);
-            const std::string bad = v.warning(inputs[t].path, "rendered 0 and flagged in fit.invalid");
-            if (!bad.empty()) std::fprintf(stderr, "skinspace: warning: %s\n", bad.c_str());
-        }
+        MapsBatch batch{o->maps, o->output, o->table, "_albedo.exr", {}, o->force_table, "rendered 0 and flagged in fit.invalid"};
+        run_maps_batch(batch, [&](const ForwardMap& forward, const std::string& in, const std::string& out) {
+            return reconstruct_albedo(forward, in, out, opt);
+        });
     });
 }
 
