@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "core/output_policy.h"
 #include "core/clock.h"
 #include "core/format.h"
 #include "image/map_layers.h"
@@ -100,6 +101,7 @@ void feather_mask(std::vector<float>& mask, int width, int height, double feathe
 
 MapsValidity edit_maps(const ForwardMap& forward, const std::string& maps_path, const std::string& output,
                const EditOptions& options) {
+    refuse_output_over_inputs({output}, {maps_path, options.mask_path});  // any caller, not only the CLI
     if (!(options.feather_px >= 0 && options.feather_px <= 10000))
         throw std::invalid_argument("--feather " + format_number(options.feather_px) + " is outside 0..10000 pixels");
     if (options.feather_px > 0 && options.mask_path.empty())

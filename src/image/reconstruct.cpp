@@ -11,6 +11,7 @@
 #include "color/color_matcher.h"
 #include "color/illuminant.h"
 #include "color/srgb.h"
+#include "core/output_policy.h"
 #include "core/clock.h"
 #include "core/format.h"
 #include "core/progress.h"
@@ -69,6 +70,7 @@ std::string band_name(double nm) {
 
 MapsValidity reconstruct_albedo(const ForwardMap& forward, const std::string& maps_path, const std::string& output,
                         const ReconstructOptions& options) {
+    refuse_output_over_inputs({output}, {maps_path});  // any caller, not only the CLI
     const std::vector<double>& wl = forward.table().wavelengths_nm;
     for (double b : options.bands_nm)
         if (!(b >= wl.front() && b <= wl.back()))

@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "color/ocio_convert.h"
+#include "core/output_policy.h"
 #include "core/checksum.h"
 #include "core/clock.h"
 #include "core/paths.h"
@@ -47,6 +48,9 @@ struct ResidualHistogram {
 TextureInvertSummary invert_texture(const Inverter& inverter, const std::string& input, const std::string& output,
                                     const TextureInvertOptions& options) {
     if (options.strip_rows < 1) throw std::invalid_argument("invert_texture: strip_rows must be >= 1");
+    // In the library, not only the CLI: every caller (Python, batches) is kept from writing over
+    // its own input (core/output_policy.h).
+    refuse_output_over_inputs({output}, {input, options.mask_path});
     using clock = std::chrono::steady_clock;
     TextureInvertSummary s;
     auto reader = open_rgb_image(input, options.layer);

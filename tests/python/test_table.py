@@ -93,3 +93,10 @@ def test_image_round_trip(table, cli, tmp_path):
     skinspace.reconstruct(maps, back, table=table, bands=[850.0])
     with pytest.raises(RuntimeError):
         skinspace.invert_image(str(tmp_path / "missing.exr"), maps, table=table)
+    # An output that is the input is refused before any work, through the library too.
+    before = open(albedo, "rb").read()
+    with pytest.raises(RuntimeError, match="is the same file as input"):
+        skinspace.invert_image(albedo, albedo, table=table, method="flann")
+    with pytest.raises(RuntimeError, match="is the same file as input"):
+        skinspace.reconstruct(maps, maps, table=table)
+    assert open(albedo, "rb").read() == before
