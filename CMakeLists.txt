@@ -115,7 +115,19 @@ skinspace_stage(forward DEPS skinspace_table skinspace_color Eigen3::Eigen)
 skinspace_stage(mlp DEPS skinspace_forward OpenMP::OpenMP_CXX)
 target_compile_definitions(skinspace_mlp PRIVATE EIGEN_DONT_PARALLELIZE)
 skinspace_stage(inverse DEPS skinspace_forward skinspace_mlp lz4 OpenMP::OpenMP_CXX)
-skinspace_stage(image DEPS skinspace_inverse PkgConfig::OPENEXR PkgConfig::OIIO OpenMP::OpenMP_CXX)
+skinspace_stage(image DEPS skinspace_inverse PkgConfig::OPENEXR OpenMP::OpenMP_CXX)
+# The OpenImageIO plugin (image/oiio_plugin.h): PNG / JPEG / TIFF, loaded at run time, so that
+# OIIO's ~260 shared libraries (0.55 s and 131 MB at every start when linked) are paid only by
+# the commands that read or write such a file. A module with hidden symbols; it carries its own
+# copies of the two checks it runs before decoding.
+add_library(skinspace_oiio MODULE src/oiio/skinspace_oiio.cpp src/image/image_integrity.cpp src/core/input_limits.cpp)
+target_include_directories(skinspace_oiio PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(skinspace_oiio PRIVATE PkgConfig::OIIO)
+set_target_properties(skinspace_oiio PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON
+                      LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+set_source_files_properties(src/image/oiio_plugin.cpp PROPERTIES COMPILE_DEFINITIONS
+  "SKINSPACE_OIIO_BUILD_PATH=\"$<TARGET_FILE:skinspace_oiio>\";SKINSPACE_OIIO_INSTALL_PATH=\"${CMAKE_INSTALL_FULL_LIBDIR}/skinspace/libskinspace_oiio.so\"")
+add_dependencies(skinspace_image skinspace_oiio)
 find_package(nlohmann_json 3 REQUIRED)
 skinspace_stage(report DEPS skinspace_inverse nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX)
 
@@ -128,6 +140,8 @@ file(GLOB cli_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tools/skinspace
 add_executable(skinspace_cli ${cli_srcs})
 set_target_properties(skinspace_cli PROPERTIES OUTPUT_NAME skinspace)
 target_link_libraries(skinspace_cli PRIVATE skinspace CLI11::CLI11)
+# `--version` names OpenImageIO's version from its header (the plugin is not loaded for that).
+target_include_directories(skinspace_cli PRIVATE ${OIIO_INCLUDE_DIRS})
 
 if(SKINSPACE_PYTHON)
   add_subdirectory(src/python)

@@ -37,9 +37,10 @@ skinspace_tests(bake skinspace_bake)
 skinspace_tests(forward skinspace_forward skinspace_bake)
 skinspace_tests(inverse skinspace_inverse skinspace_bake)  # fixtures bake tiny tables
 skinspace_tests(mlp skinspace_image skinspace_bake)  # the slow test renders the demo face
-skinspace_tests(image skinspace_image skinspace_bake)
+# The image and CLI tests write PNG / JPEG / TIFF fixtures with OpenImageIO directly.
+skinspace_tests(image skinspace_image skinspace_bake PkgConfig::OIIO)
 skinspace_tests(report skinspace_report skinspace_bake)
-skinspace_tests(cli skinspace_image skinspace_bake)
+skinspace_tests(cli skinspace_image skinspace_bake PkgConfig::OIIO)
 foreach(t test_cli test_mlp test_report slowtest_report)
   if(TARGET ${t})
     add_dependencies(${t} skinspace_cli)

@@ -12,9 +12,9 @@
 #include <ImfInputFile.h>
 #include <ImfStandardAttributes.h>
 #include <ImfStringAttribute.h>
-#include <OpenImageIO/imageio.h>
 
 #include "color/srgb.h"
+#include "image/oiio_plugin.h"
 
 namespace skinspace {
 
@@ -156,28 +156,9 @@ ColorTag read_color_tag(const std::string& path) {
         }
         return tag;
     }
-    auto in = OIIO::ImageInput::open(path);
-    if (!in) return tag;  // the reader reports the format problem with its own message
-    const OIIO::ImageSpec& spec = in->spec();
-    const std::string cs = spec.get_string_attribute("oiio:ColorSpace");
-    if (!cs.empty()) {
-        tag.name = cs;
-        tag.origin = "oiio:ColorSpace (file metadata)";
-    }
-    if (const OIIO::ParamValue* icc = spec.find_attribute("ICCProfile"); icc && tag.name.empty()) {
-        // The profile's description tag names the space; the common ones are recognised by name.
-        const char* bytes = static_cast<const char*>(icc->data());
-        const std::string text(bytes, bytes + icc->datasize());
-        if (text.find("Display P3") != std::string::npos) tag.name = "Display P3";
-        else if (text.find("sRGB") != std::string::npos) tag.name = "sRGB";
-        else tag.name = "(unrecognised ICC profile)";
-        tag.origin = "ICC profile";
-    }
-    if (tag.name.empty() && spec.get_int_attribute("Exif:ColorSpace", 0) == 1) {
-        tag.name = "sRGB";
-        tag.origin = "EXIF ColorSpace";
-    }
-    in->close();
+    const OiioColorTag t = oiio_plugin().color_tag(path);
+    tag.name = t.name;
+    tag.origin = t.origin;
     return tag;
 }
 

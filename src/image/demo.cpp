@@ -6,7 +6,6 @@
 #include <filesystem>
 #include <stdexcept>
 
-#include <OpenImageIO/imageio.h>
 
 #include "core/atomic_file.h"
 #include "image/demo_face.h"

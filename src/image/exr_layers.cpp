@@ -19,6 +19,7 @@
 #include <ImfInputFile.h>
 #include <ImfOutputFile.h>
 #include <ImfStandardAttributes.h>
+#include <ImfFloatAttribute.h>
 #include <ImfStringAttribute.h>
 #include <ImfThreading.h>
 #include <half.h>
@@ -117,6 +118,7 @@ LayeredExrWriter::LayeredExrWriter(const std::string& path, const ExrWindow& dat
     Imf::addChromaticities(header, chroma);
     header.insert("colorSpace", Imf::StringAttribute(options.color_space));
     for (const auto& [k, v] : options.attributes) header.insert(k, Imf::StringAttribute(v));
+    for (const auto& [k, v] : options.float_attributes) header.insert(k, Imf::FloatAttribute(v));
     try {
         m_impl->file = std::make_unique<Imf::OutputFile>(m_impl->out.temp_path().c_str(), header,
                                                          Imf::globalThreadCount());
@@ -348,6 +350,12 @@ bool LayeredExrReader::channel_is_half(const std::string& name) const {
 std::string LayeredExrReader::attribute(const std::string& name) const {
     const auto* a = m_impl->file->header().findTypedAttribute<Imf::StringAttribute>(name);
     return a ? a->value() : std::string();
+}
+
+std::optional<float> LayeredExrReader::float_attribute(const std::string& name) const {
+    const auto* a = m_impl->file->header().findTypedAttribute<Imf::FloatAttribute>(name);
+    if (!a) return std::nullopt;
+    return a->value();
 }
 
 std::map<std::string, std::string> LayeredExrReader::string_attributes() const {

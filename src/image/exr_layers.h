@@ -22,6 +22,7 @@
 // an EXR, unwritable directory, full disk).
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -54,6 +55,7 @@ struct ExrWriteOptions {
     // chromaticities attribute: rx ry gx gy bx by wx wy (CIE 1931 xy); empty = Rec.709 / D65.
     std::vector<float> chromaticities;
     std::map<std::string, std::string> attributes;  // extra string attributes
+    std::map<std::string, float> float_attributes;  // extra float attributes (skinspace:exposure)
 };
 
 class LayeredExrWriter {
@@ -99,6 +101,8 @@ public:
     // String attributes (and "colorSpace"); empty when absent.
     std::string attribute(const std::string& name) const;
     std::map<std::string, std::string> string_attributes() const;
+    // A float attribute; nullopt when absent or of another type.
+    std::optional<float> float_attribute(const std::string& name) const;
     // Reads rows [row0, row0 + rows) (0 = top of the data window) of the named channels into
     // planes[c] (rows x width floats each). Throws naming a missing channel.
     void read_rows(int row0, int rows, const std::vector<std::string>& names,

@@ -38,6 +38,7 @@ inline constexpr const char* kAttrMethod = "skinspace:method";
 inline constexpr const char* kAttrVersion = "skinspace:version";
 inline constexpr const char* kAttrCreated = "skinspace:created_utc";
 inline constexpr const char* kAttrEdits = "skinspace:edits";               // edit history, one per line
+inline constexpr const char* kAttrExposure = "skinspace:exposure";         // float: the gain applied (1 = none)
 
 // Throws std::runtime_error naming the file when it lacks a params.* layer (not a maps file).
 inline void require_maps_layers(const LayeredExrReader& in) {

@@ -12,10 +12,10 @@
 #include <stdexcept>
 #include <vector>
 
-#include <OpenImageIO/imageio.h>
 
 #include "core/atomic_file.h"
 #include "image/exr_layers.h"
+#include "image/oiio_plugin.h"
 
 namespace skinspace {
 
@@ -89,19 +89,7 @@ void write_png_rgb8(const std::string& path, int width, int height, const std::v
     write_atomically(path, [&](const std::string& tmp) {
         // OIIO picks the format from the extension: give the temporary a .png name.
         const std::string tmp_png = tmp + ".png";
-        auto out = OIIO::ImageOutput::create("png");
-        OIIO::ImageSpec spec(width, height, 3, OIIO::TypeDesc::UINT8);
-        if (!description.empty()) spec.attribute("ImageDescription", description);
-        const bool written =
-            out && out->open(tmp_png, spec) && out->write_image(OIIO::TypeDesc::UINT8, rgb.data()) && out->close();
-        std::string why = written ? "" : (out ? out->geterror() : OIIO::geterror());
-        if (written) {  // read it back: a full disk can leave a truncated PNG that close() accepted
-            auto in = OIIO::ImageInput::open(tmp_png);
-            std::vector<uint8_t> back(rgb.size());
-            if (!in || !in->read_image(0, 0, 0, 3, OIIO::TypeDesc::UINT8, back.data()) || in->has_error())
-                why = "the written file does not read back (disk full?)";
-            if (in) in->close();
-        }
+        const std::string why = oiio_plugin().write_png8(tmp_png, width, height, rgb.data(), description);
         if (!why.empty()) {
             std::remove(tmp_png.c_str());
             throw std::runtime_error("cannot write '" + path + "': " + why);

@@ -10,11 +10,10 @@
 #include <set>
 #include <stdexcept>
 
-#include <OpenImageIO/imageio.h>
 
 #include "core/input_limits.h"
 #include "image/exr_layers.h"
-#include "image/image_integrity.h"
+#include "image/oiio_plugin.h"
 
 namespace skinspace {
 
@@ -22,14 +21,6 @@ namespace {
 
 constexpr const char* kLinear = kWorkingColorSpace;
 constexpr const char* kTexture = "sRGB - Texture";
-
-// OpenImageIO joins several errors with newlines; an error is one line (main prints it after
-// "skinspace: error: "), so they are joined with "; ".
-std::string one_line(std::string s) {
-    while (!s.empty() && (s.back() == '\n' || s.back() == '\r')) s.pop_back();
-    for (size_t i = 0; (i = s.find('\n', i)) != std::string::npos;) s.replace(i, 1, "; ");
-    return s;
-}
 
 void require_readable(const std::string& path) {
     check_input_file(path, InputKind::image);  // regular and bounded; never opens a FIFO
@@ -104,8 +95,6 @@ class OiioRgbReader final : public RgbImageReader {
 public:
     OiioRgbReader(const std::string& path, int min_channels) {
         m_path = path;
-        OIIO::ImageSpec config;
-        config.attribute("oiio:UnassociatedAlpha", 1);  // never premultiply alpha into colour
         // Only the PNG, JPEG or TIFF reader, chosen by the extension alone. Given a file name,
         // OpenImageIO probes every format it has when the extension's reader refuses the file,
         // and some readers (WebP) decode the whole image on open: minutes for a 1 KB damaged
@@ -123,61 +112,22 @@ public:
             throw std::runtime_error("cannot read image '" + path + "': " +
                                      (ext.empty() ? std::string("no file extension") : "extension '" + ext + "' is not supported") +
                                      "; give an EXR, PNG, JPEG or TIFF file (.exr, .png, .jpg / .jpeg, .tif / .tiff)");
-        m_in = OIIO::ImageInput::create(format);  // a format name: no file is probed
-        if (!m_in) throw std::runtime_error("cannot read image '" + path + "': this build has no " + format + " reader");
-        OIIO::ImageSpec spec_read;
-        if (!m_in->open(path, spec_read, config)) {
-            std::string why = one_line(m_in->geterror());
-            if (why.empty()) why = one_line(OIIO::geterror());
-            m_in.reset();
-            throw std::runtime_error("cannot read image '" + path + "' as " + format + ": " +
-                                     (why.empty() ? "damaged file or another format than its extension says" : why));
-        }
-        const OIIO::ImageSpec& spec = m_in->spec();
-        m_width = spec.width;
-        m_height = spec.height;
-        m_channels = spec.nchannels;
-        // Before any pixel is decoded: the declared size within the limit and within what the
-        // file can hold, and the file complete (a JPEG cut short decodes its missing rows as grey).
-        check_image_dimensions(path, spec.width, spec.height);
-        m_data = m_display = ExrWindow{0, 0, spec.width - 1, spec.height - 1};
-        check_image_integrity(path, format, spec.width, spec.height, spec.nchannels, spec.format.size(),
-                              spec.get_string_attribute("compression"));
-        m_format = m_in->format_name();
-        const bool is_float = spec.format.basetype == OIIO::TypeDesc::FLOAT || spec.format.basetype == OIIO::TypeDesc::HALF ||
-                              spec.format.basetype == OIIO::TypeDesc::DOUBLE;
-        m_default_space = is_float ? kLinear : kTexture;
-        if (m_width <= 0 || m_height <= 0)
-            throw std::runtime_error("image '" + path + "' is empty (" + std::to_string(m_width) + " x " +
-                                     std::to_string(m_height) + " pixels)");
-        if (m_channels < min_channels)
-            throw std::runtime_error("image '" + path + "' has " + std::to_string(m_channels) + " channel" +
-                                     (m_channels == 1 ? "" : "s") + "; " + std::to_string(min_channels) +
-                                     " are needed (R, G, B) for skin inversion");
-    }
-    ~OiioRgbReader() override {
-        if (m_in) m_in->close();
+        m_in = oiio_plugin().open(path, format, min_channels);  // checks size, integrity, channels
+        m_width = m_in->width;
+        m_height = m_in->height;
+        m_channels = m_in->channels;
+        m_data = m_display = ExrWindow{0, 0, m_width - 1, m_height - 1};
+        m_format = m_in->format_name;
+        m_default_space = m_in->is_float ? kLinear : kTexture;
+        m_integer_bits = m_in->integer_bits;
     }
     int channels() const { return m_channels; }
-
     // Reads rows into `out` with `channels` floats per pixel (channels 0 .. channels - 1).
-    void read_channels(int row0, int rows, int channels, float* out) {
-        const OIIO::ImageSpec& spec = m_in->spec();
-        // A reader that recovers from damage (libjpeg fills missing rows) still reports it as
-        // an error or warning: both fail the read, so a damaged file is never inverted.
-        const bool ok = m_in->read_scanlines(0, 0, spec.y + row0, spec.y + row0 + rows, 0, 0, channels,
-                                             OIIO::TypeDesc::FLOAT, out);
-        if (!ok || m_in->has_error()) {
-            std::string why = one_line(m_in->geterror());
-            throw std::runtime_error("cannot read image '" + m_path + "' rows " + std::to_string(row0) + ".." +
-                                     std::to_string(row0 + rows - 1) + ": " + (why.empty() ? "read failed" : why) +
-                                     " (truncated or damaged file?)");
-        }
-    }
+    void read_channels(int row0, int rows, int channels, float* out) { m_in->read_channels(row0, rows, channels, out); }
     void read_rows(int row0, int rows, float* rgb) override { read_channels(row0, rows, 3, rgb); }
 
 private:
-    std::unique_ptr<OIIO::ImageInput> m_in;
+    std::unique_ptr<OiioImage> m_in;
     int m_channels = 0;
 };
 

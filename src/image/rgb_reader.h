@@ -37,6 +37,8 @@ public:
     // True when every pixel value is exactly representable as a 16-bit float (HALF EXR
     // channels, 8-bit integer files), so storing the colour as HALF loses nothing.
     bool half_exact() const { return m_half_exact; }
+    // 8 for 8-bit integer files (PNG, JPEG, TIFF), 16 / 32 likewise; 0 for floating point.
+    int integer_bits() const { return m_integer_bits; }
     // Reads rows [row0, row0 + rows) into rgb (rows x width x 3 floats, interleaved).
     virtual void read_rows(int row0, int rows, float* rgb) = 0;
     // Where the pixels sit (EXR data and display windows; other formats: at (0, 0), display =
@@ -49,6 +51,7 @@ protected:
     int m_width = 0, m_height = 0;
     std::string m_path, m_format, m_default_space;
     bool m_half_exact = false;
+    int m_integer_bits = 0;
 };
 
 // Opens `path`; `layer` selects the EXR layer (ignored for other formats).

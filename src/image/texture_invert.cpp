@@ -43,6 +43,16 @@ struct ResidualHistogram {
     }
 };
 
+// The mask, refused when it selects no pixel: a run that inverts nothing is a mistake (an
+// inverted or empty mask), not a result.
+std::vector<float> read_skin_mask(const std::string& path, int width, int height) {
+    std::vector<float> mask = read_mask_image(path, width, height);
+    if (std::none_of(mask.begin(), mask.end(), [](float w) { return w > 0.5f; }))
+        throw std::runtime_error("mask '" + path + "' selects no pixel (every weight is <= 0.5): nothing to invert; "
+                                 "the mask must be white (> 0.5) on the skin");
+    return mask;
+}
+
 }  // namespace
 
 TextureInvertSummary invert_texture(const Inverter& inverter, const std::string& input, const std::string& output,
@@ -65,7 +75,7 @@ TextureInvertSummary invert_texture(const Inverter& inverter, const std::string&
     s.source_color_space = convert.source_name();
 
     std::vector<float> mask;
-    if (!options.mask_path.empty()) mask = read_mask_image(options.mask_path, width, height);
+    if (!options.mask_path.empty()) mask = read_skin_mask(options.mask_path, width, height);
 
     // The albedo layers in the working space, or in --output-colorspace (e.g. ACEScg for an
     // ACES pipeline); colorSpace and chromaticities say which, and reconstruct converts back.
@@ -84,8 +94,17 @@ TextureInvertSummary invert_texture(const Inverter& inverter, const std::string&
     exr.attributes[kAttrMethod] = inverse_method_name(inverter.method());
     exr.attributes[kAttrVersion] = version_string();
     exr.attributes[kAttrCreated] = utc_now_iso8601();
+    if (!(options.exposure > 0) || !std::isfinite(options.exposure))
+        throw std::invalid_argument("invert_texture: exposure must be a finite gain > 0");
+    exr.float_attributes[kAttrExposure] = float(options.exposure);
+    s.exposure = options.exposure;
     std::vector<ExrChannelSpec> channels;
-    for (const char* n : kAlbedoLayers) channels.push_back({n, reader->half_exact() && convert.identity() && !albedo_out});
+    // The albedo as HALF when that loses nothing of the input: HALF input kept as is, or 8-bit
+    // input. One 8-bit sRGB code step is >= 0.89 % of the linear value (at code 255; more below),
+    // HALF rounds by <= 0.049 %: 18x finer than the input's own quantisation, at half the bytes
+    // to compress and write (27 Mpx: 12 bytes a pixel of 54).
+    const bool albedo_half = (reader->half_exact() && convert.identity() && !albedo_out) || reader->integer_bits() == 8;
+    for (const char* n : kAlbedoLayers) channels.push_back({n, albedo_half});
     for (const char* n : kParamLayers) channels.push_back({n, options.half_params});
     channels.push_back({kOcclusionLayer, options.half_params});
     channels.push_back({kResidualLayer, true});
@@ -124,7 +143,7 @@ TextureInvertSummary invert_texture(const Inverter& inverter, const std::string&
         auto t2 = clock::now();
         // Pixels to invert: all of them without a mask (no copy), else the masked-in ones.
         size_t m = n;
-        const float* todo = rgb.data();
+        float* todo = rgb.data();
         if (!mask.empty()) {
             m = 0;
             for (size_t i = 0; i < n; ++i) {
@@ -135,6 +154,9 @@ TextureInvertSummary invert_texture(const Inverter& inverter, const std::string&
             }
             todo = todo_rgb.data();
         }
+        if (options.ceiling) add_to_exposure_histogram(*options.ceiling, todo, m, s.exposure_hist);
+        apply_exposure(rgb.data(), n, options.exposure);
+        if (todo != rgb.data()) apply_exposure(todo, m, options.exposure);
         inverter.invert(todo, m, results.data(), &s.cache);
         auto t3 = clock::now();
         const float* albedo = rgb.data();
@@ -202,6 +224,38 @@ TextureInvertSummary invert_texture(const Inverter& inverter, const std::string&
     s.residual_median_de00 = hist.quantile(0.5);
     s.residual_p99_de00 = hist.quantile(0.99);
     return s;
+}
+
+ExposureHistogram texture_exposure_histogram(const GamutCeiling& ceiling, const std::string& input,
+                                             const TextureInvertOptions& options) {
+    if (options.strip_rows < 1) throw std::invalid_argument("texture_exposure_histogram: strip_rows must be >= 1");
+    auto reader = open_rgb_image(input, options.layer);
+    const int width = reader->width(), height = reader->height();
+    const InputColorConverter convert(input, options.color_space, options.ocio_config, reader->default_color_space(),
+                                      nullptr);
+    std::vector<float> mask;
+    if (!options.mask_path.empty()) mask = read_skin_mask(options.mask_path, width, height);
+    // Larger strips than the inverse's: nothing but the colours is kept per pixel.
+    const int strip = std::min(std::max(options.strip_rows, 256), height);
+    std::vector<float> rgb(3 * size_t(strip) * size_t(width));
+    ExposureHistogram hist;
+    for (int row0 = 0; row0 < height; row0 += strip) {
+        const int rows = std::min(strip, height - row0);
+        const size_t n = size_t(rows) * size_t(width);
+        reader->read_rows(row0, rows, rgb.data());
+        convert.to_working(rgb.data(), n);
+        size_t m = n;
+        if (!mask.empty()) {
+            m = 0;  // compact the masked-in colours to the front
+            for (size_t i = 0; i < n; ++i) {
+                if (!(mask[size_t(row0) * size_t(width) + i] > 0.5f)) continue;
+                if (m != i) std::copy(&rgb[3 * i], &rgb[3 * i] + 3, &rgb[3 * m]);
+                ++m;
+            }
+        }
+        add_to_exposure_histogram(ceiling, rgb.data(), m, hist);
+    }
+    return hist;
 }
 
 }  // namespace skinspace

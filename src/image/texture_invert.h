@@ -20,6 +20,7 @@
 #include <string>
 
 #include "image/exr_layers.h"
+#include "inverse/exposure.h"
 #include "inverse/inverter.h"
 
 namespace skinspace {
@@ -45,10 +46,17 @@ struct TextureInvertOptions {
     // significant bits (relative step <= 4.9e-4: melanin 0.05 +- 2.4e-5, thickness 130 um
     // +- 0.06 um), 10-100x below the inversion's own uncertainty (uncertainty.*), at half the
     // bytes to compress and write (4K: 36 instead of 48 bytes a pixel). The other layers:
-    // albedo FLOAT (HALF when the input is HALF and needs no conversion, so nothing is lost),
+    // albedo FLOAT (HALF when the input is HALF and needs no conversion, or 8-bit: nothing is lost),
     // fit.* and uncertainty.* HALF (indicators, not data).
     bool half_params = true;
     ExrWriteOptions exr = default_map_exr_options();  // compression etc.; attributes are added
+    // Exposure (inverse/exposure.h): the working-space colours are multiplied by this gain before
+    // the inverse; the albedo layers hold the calibrated colours (input x gain), so `reconstruct`
+    // reproduces what was inverted, and the attribute skinspace:exposure records the gain.
+    double exposure = 1.0;
+    // When set, the summary's exposure histogram is filled from the inverted pixels' own
+    // colours (before the gain): the out-of-gamut warning and its suggested gain.
+    const GamutCeiling* ceiling = nullptr;
 };
 
 struct TextureInvertSummary {
@@ -60,9 +68,17 @@ struct TextureInvertSummary {
     InverterStats cache;                        // method cache: lookups taken, refined, missed
     double residual_median_de00 = 0, residual_p99_de00 = 0;  // over inverted, finite pixels
     double seconds_read = 0, seconds_convert = 0, seconds_invert = 0, seconds_write = 0;
+    double exposure = 1.0;              // the gain applied
+    ExposureHistogram exposure_hist;    // with options.ceiling: of the inverted pixels before the gain
 };
 
 TextureInvertSummary invert_texture(const Inverter& inverter, const std::string& input, const std::string& output,
                                     const TextureInvertOptions& options);
+
+// The exposure histogram of the pixels invert_texture would invert (mask, colour space and
+// layer of `options`; its exposure is ignored), read and converted in strips: the pass before
+// the inverse that `--exposure auto` needs. Add several tiles' histograms for one gain per face.
+ExposureHistogram texture_exposure_histogram(const GamutCeiling& ceiling, const std::string& input,
+                                             const TextureInvertOptions& options);
 
 }  // namespace skinspace

@@ -130,6 +130,8 @@ void invert_with_cache(const InverseMap& inverse, const RgbCache& cache, CacheRe
             first[j] = it->second;
         }
     }
+    // Several fits in parallel: build the fit's lazy pieces first, on every thread (inverse_map.h).
+    if (unique.size() > 1) inverse.warm_up();
 #pragma omp parallel for schedule(dynamic, 16)
     for (long jj = 0; jj < long(unique.size()); ++jj) {
         const size_t i = unique[size_t(jj)];

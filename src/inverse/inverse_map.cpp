@@ -100,7 +100,7 @@ InverseMap::InverseMap(std::shared_ptr<const ForwardMap> forward, InverseOptions
             for (int c = 0; c < 3; ++c) pts[3 * (node * L + j) + c] = f[c];
         }
     }
-    m_index = std::make_unique<KnnIndex>(std::move(pts));
+    m_index_points = std::move(pts);  // the index: on first use (index())
 
     // Start grid: melanin x blood at the prior's centre for the other three, indexed by
     // chromaticity (ln RGB minus its mean), so the start of the staged fit is found by the
@@ -124,12 +124,32 @@ InverseMap::InverseMap(std::shared_ptr<const ForwardMap> forward, InverseOptions
             m_start_ln_mean.push_back(m);
         }
     m_start_index = std::make_unique<KnnIndex>(std::move(spts));
-    if (m_options.posterior.enabled && m_options.prior.fit_occlusion)
+}
+
+const KnnIndex& InverseMap::index() const {
+    std::call_once(m_index_once, [this] {
+        m_index = std::make_unique<KnnIndex>(std::move(m_index_points));
+        m_index_points = {};
+    });
+    return *m_index;
+}
+
+const PosteriorStart* InverseMap::posterior() const {
+    if (!(m_options.posterior.enabled && m_options.prior.fit_occlusion)) return nullptr;
+    std::call_once(m_posterior_once, [this] {
         m_posterior = std::make_unique<PosteriorStart>(*m_forward, m_options.prior, m_options.posterior);
+    });
+    return m_posterior.get();
+}
+
+void InverseMap::warm_up() const {
+    index();
+    posterior();
 }
 
 FitPrior InverseMap::fit_prior(const Eigen::Vector3d& rgb, FitVector& x0, FitVector* sd, bool& anchored) const {
-    anchored = m_posterior && m_posterior->estimate(rgb, x0, sd);
+    const PosteriorStart* posterior_start = posterior();
+    anchored = posterior_start && posterior_start->estimate(rgb, x0, sd);
     if (anchored) {
         FitPrior p = m_options.prior;
         for (int d = 0; d < kParamCount; ++d)
@@ -320,7 +340,7 @@ InverseResult InverseMap::invert(const Eigen::Vector3d& rgb) const {
     if (fallback || (m_options.uncertainty && !posterior_spread)) {
         Eigen::Vector3f q = feature(rgb);
         float dist_sqr[kMaxK];
-        k = m_index->knn(q.data(), std::min<size_t>(size_t(m_options.k), kMaxK), idx, dist_sqr);
+        k = index().knn(q.data(), std::min<size_t>(size_t(m_options.k), kMaxK), idx, dist_sqr);
     }
     if (fallback) {
         // The grid start did not reach the colour: start from the best table node
@@ -350,6 +370,7 @@ InverseResult InverseMap::invert(const Eigen::Vector3d& rgb) const {
 }
 
 void InverseMap::invert_batch(const float* rgb, size_t n, InverseResult* out) const {
+    if (n > 0) warm_up();  // before the parallel loops (see index())
     // A texture has far fewer distinct colours than pixels: invert each distinct colour (exact
     // float bits) once and copy. The serial hash pass costs ~0.1 us a pixel (1M pixels of 2000
     // colours: 5.4M pixels/s all told, inverse_closure_tool), against ~30 us an inversion.

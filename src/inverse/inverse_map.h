@@ -48,6 +48,7 @@
 #include <array>
 #include <cmath>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -119,7 +120,13 @@ public:
     const ForwardMap& forward() const { return *m_forward; }
     const std::shared_ptr<const ForwardMap>& forward_ptr() const { return m_forward; }
     const InverseOptions& options() const { return m_options; }
-    const KnnIndex& index() const { return *m_index; }
+    // The kNN index and the posterior lattice are built on first use (thread-safe), so that a
+    // caller that only reads an RGB cache's trusted cells (one colour through the CLI) pays for
+    // neither (~0.4 s and ~60 MB for lut/default.h5). warm_up() builds both now: batch callers
+    // call it before their parallel loops, so that the builds run on every thread (a first use
+    // inside a parallel region builds on one thread while the others wait).
+    void warm_up() const;
+    const KnnIndex& index() const;
     // Index point i -> (node, occlusion level index).
     size_t node_of(size_t point) const { return point / m_options.occlusion_levels.size(); }
     double occlusion_of(size_t point) const {
@@ -155,8 +162,11 @@ private:
     std::shared_ptr<const ForwardMap> m_forward;
     InverseOptions m_options;
     uint64_t m_identity = 0;
-    std::unique_ptr<KnnIndex> m_index;
-    std::unique_ptr<PosteriorStart> m_posterior;  // null when options.posterior.enabled is off
+    const PosteriorStart* posterior() const;  // null when options.posterior.enabled is off
+    mutable std::once_flag m_index_once, m_posterior_once;
+    mutable std::vector<float> m_index_points;  // the index's points until it is built
+    mutable std::unique_ptr<KnnIndex> m_index;
+    mutable std::unique_ptr<PosteriorStart> m_posterior;
     std::vector<WarpedParams> m_node_u;  // warped coordinates per node
     std::vector<float> m_node_ln_mean;   // mean ln linear sRGB channel per node
     std::vector<double> m_node_value;    // natural parameter values per node (N x 5)

@@ -1,5 +1,6 @@
 #include "inverse/maps_csv.h"
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <filesystem>
@@ -58,12 +59,18 @@ std::shared_ptr<const SkinTable> load_map_table(const std::string& path) {
 ParamsCsv read_params_csv(const std::string& path) {
     ParamsCsv in;
     in.table = read_csv_table(path, CsvReadOptions{false, false});
+    // An input column named like an output column (the `b` of `invert --rgb-csv`'s r,g,b against
+    // CIELAB b) is echoed as input_<name>, so that invert's output is a valid input as it is.
+    for (std::string& name : in.table.names)
+        for (const char* c : kForwardColumns)
+            if (name == c) {
+                std::string renamed = "input_" + name;
+                while (std::find(in.table.names.begin(), in.table.names.end(), renamed) != in.table.names.end())
+                    renamed = "input_" + renamed;
+                name = renamed;
+                break;
+            }
     const CsvTable& t = in.table;
-    for (const char* c : kForwardColumns)
-        if (field_of(t, c))
-            throw std::runtime_error(t.path + ":" + std::to_string(t.header_line) + ":" +
-                                     std::to_string(field_of(t, c)) + ": column '" + c +
-                                     "' is an output column of `skinspace forward`; rename it");
     std::array<const std::vector<double>*, kParamCount> col{};
     for (int d = 0; d < kParamCount; ++d) col[d] = &csv_column(t, kParamNames[d]);
     in.has_occlusion = field_of(t, kOcclusion) != 0;

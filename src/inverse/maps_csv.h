@@ -8,7 +8,8 @@
 // "FILE:LINE:COL: ..." (read_csv_table), so "nan" text is a file error; negative or zero numbers
 // are valid rows (the maps clamp / flag them, see below).
 //
-// Forward table: the input's columns (as read) + X,Y,Z,L,a,b,r_lin,g_lin,b_lin,clamped and,
+// Forward table: the input's columns (as read; one named like an output column, e.g. the b of
+// invert's r,g,b, is echoed as input_<name>) + X,Y,Z,L,a,b,r_lin,g_lin,b_lin,clamped and,
 // with spectra, R_<nm> per table wavelength. With an `occlusion` column o, colour and spectrum
 // are o times the albedo's (rgb = o * albedo(p), XYZ likewise, L*a*b* of that XYZ); o must be in
 // [0, 1], else "FILE:LINE:COL: occlusion = v is outside [0, 1]". Parameters outside the table's

@@ -230,6 +230,7 @@ InverseResult RgbCache::invert(const InverseMap& inverse, const Eigen::Vector3d&
 
 void RgbCache::invert_batch(const InverseMap& inverse, const float* rgb, size_t n, InverseResult* out,
                             CacheRefine mode, bool fallback) const {
+    if (n > 1 && mode != CacheRefine::never) inverse.warm_up();  // before the parallel loop (inverse_map.h)
 #pragma omp parallel for schedule(dynamic, 256)
     for (long i = 0; i < long(n); ++i)
         out[i] = invert(inverse, Eigen::Vector3d(rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2]), mode, fallback);

@@ -106,6 +106,16 @@ public:
     size_t solved_points() const;
     double in_gamut_de00() const { return m_in_gamut_de00; }
 
+    // Lattice geometry: axis k (0 = w, 1 = c1, 2 = c2; see above) starts at lattice_min(k) and
+    // steps by lattice_step(k), resolution() points.
+    double lattice_min(int axis) const { return m_min[axis]; }
+    double lattice_step(int axis) const { return m_step[axis]; }
+    // The top of the gamut per chromaticity (gamut_ceiling.h): for each (c1, c2) column of the
+    // lattice (index i1 * resolution() + i2), the highest w at which a colour is explained within
+    // `in_gamut_de00` by the stored fits, interpolated between the last point inside and the
+    // first point above; NaN where no point of the column is inside (rgb_cache_ceiling.cpp).
+    std::vector<float> column_ceilings_w(double in_gamut_de00) const;
+
     // Interpolated fit vector (u, ln o) of a linear sRGB colour; false on a miss. `edge`, if
     // given, is set when some corners were unsolved.
     bool lookup(const float rgb[3], FitVector& x, bool* edge = nullptr) const;

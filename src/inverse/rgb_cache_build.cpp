@@ -79,6 +79,7 @@ std::vector<Eigen::Vector3d> gate_samples(const ForwardMap& forward) {
 }  // namespace
 
 RgbCache RgbCache::build(const InverseMap& inverse, const RgbCacheOptions& opt) {
+    inverse.warm_up();  // before the parallel solves (inverse_map.h)
     if (opt.resolution < 4 || opt.resolution > 512)
         throw std::invalid_argument("RgbCache: resolution = " + std::to_string(opt.resolution) +
                                     " is outside [4, 512]");

@@ -60,7 +60,12 @@ protected:
         s_table = testing::bake_tiny_table(*s_dir);
         ASSERT_FALSE(s_table.empty());
         s_table_id = hex64(table_identity(read_table(s_table)));
-        s_baseline_kb = run_measured("--version", s_dir->path()).peak_rss_kb;
+        // The footprint of a healthy small image inversion (start-up, the image plugin, the tiny
+        // table): what a refusal from the header must stay close to.
+        write_8bit(s_dir->file("ok.png"), 4, 4);
+        s_baseline_kb = run_measured("invert " + q(s_dir->file("ok.png")) + " -o " + q(s_dir->file("ok.exr")) +
+                                         " --method flann --table " + q(s_table),
+                                     s_dir->path()).peak_rss_kb;
     }
     static void TearDownTestSuite() { s_dir.reset(); }
     std::string f(const std::string& name) const { return m_dir.file(name); }

@@ -35,7 +35,7 @@ protected:
         s_table = testing::bake_tiny_table(*s_dir);
         ASSERT_FALSE(s_table.empty());
         // The CLI's own footprint (shared libraries + start-up): RSS bounds are relative to it.
-        s_baseline_kb = run_measured("--version", s_dir->path()).peak_rss_kb;
+        s_baseline_kb = run_measured("--help", s_dir->path()).peak_rss_kb;  // start-up alone
         s_root = ::geteuid() == 0;
     }
     static void TearDownTestSuite() { s_dir.reset(); }
@@ -161,6 +161,8 @@ TEST_F(FileSafety, DevZeroStopsAtTheFirstChunkForEveryCsvInput) {
         // The reader holds one 64 KiB chunk; 64 MB over the CLI's own start-up footprint is far
         // below what an unbounded read reaches before it is noticed (GBs within seconds).
         EXPECT_LT(r.peak_rss_kb, s_baseline_kb + 64 * 1024) << args;
+        // Issue 17's bound: under 100 MB all told (it grew to 6.2 GB before the limits).
+        EXPECT_LT(r.peak_rss_kb, 100 * 1024) << args;
     }
     expect_only(before, {}, "/dev/zero inputs");
 }

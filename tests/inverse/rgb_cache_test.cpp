@@ -11,28 +11,15 @@
 
 #include "color/ciede2000.h"
 #include "color/cielab.h"
-#include "forward/maps_fixture.h"
-#include "inverse/rgb_cache.h"
+#include "inverse/cache_fixture.h"
 
 namespace skinspace {
 namespace {
 
-constexpr int kTestResolution = 24;
+constexpr int kTestResolution = testing::kTestCacheResolution;
 
-const InverseMap& inverse() {
-    static InverseMap inv(std::make_shared<const ForwardMap>(testing::maps_table()));
-    return inv;
-}
-
-const RgbCache& cache() {
-    static RgbCache c = [] {
-        RgbCacheOptions o;
-        o.resolution = kTestResolution;
-        o.continuation_passes = 1;  // keeps the default suite fast; the refined path needs none
-        return RgbCache::build(inverse(), o);
-    }();
-    return c;
-}
+const InverseMap& inverse() { return testing::test_inverse(); }
+const RgbCache& cache() { return testing::test_cache(); }
 
 double quantile(std::vector<double> v, double q) {
     std::sort(v.begin(), v.end());

@@ -21,7 +21,8 @@ struct ChildRun {
     double peak_rss_mb() const { return double(peak_rss_kb) / 1024.0; }
 };
 
-inline ChildRun run_child(const std::vector<std::string>& args) {
+// stderr_path: when non-empty, the child's stderr goes to that file (truncated).
+inline ChildRun run_child(const std::vector<std::string>& args, const std::string& stderr_path = "") {
     std::vector<char*> argv;
     for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
     argv.push_back(nullptr);
@@ -29,6 +30,7 @@ inline ChildRun run_child(const std::vector<std::string>& args) {
     const pid_t pid = fork();
     if (pid < 0) throw std::runtime_error("fork failed");
     if (pid == 0) {
+        if (!stderr_path.empty() && !std::freopen(stderr_path.c_str(), "w", stderr)) _exit(126);
         execv(argv[0], argv.data());
         std::perror("execv");
         _exit(127);

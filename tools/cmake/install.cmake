@@ -11,6 +11,7 @@ install(TARGETS ${stages} skinspace EXPORT skinspaceTargets
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/src/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/skinspace
         FILES_MATCHING PATTERN "*.h" PATTERN "python" EXCLUDE)
 install(TARGETS skinspace_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS skinspace_oiio LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/skinspace)
 
 set(cmake_dir ${CMAKE_INSTALL_LIBDIR}/cmake/skinspace)
 install(EXPORT skinspaceTargets NAMESPACE skinspace:: DESTINATION ${cmake_dir})

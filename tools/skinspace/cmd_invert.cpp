@@ -17,6 +17,8 @@
 #include "image/rgb_reader.h"
 #include "core/paths.h"
 #include "image/texture_invert.h"
+#include "inverse/cache_store.h"
+#include "inverse/exposure.h"
 #include "inverse/maps_csv.h"
 #include "mlp/skin_mlp.h"
 #include "batch.h"
@@ -48,6 +50,27 @@ void print_invert_summary(const TextureInvertSummary& s, const std::string& meth
                  s.seconds_invert, s.seconds_write);
 }
 
+// --exposure auto: the gain from the histogram of every input's skin, printed (or the warning
+// that it is undefined). Returns the gain to apply (1 when undefined).
+double report_auto_exposure(const ExposureHistogram& h, bool quiet) {
+    const auto k = h.auto_gain();
+    if (!k) {
+        std::fprintf(stderr,
+                     "skinspace: warning: --exposure auto: the gain is undefined: none of the %llu skin pixels has a "
+                     "colour the model can make at any gain (all black, all white or not skin?); using gain 1\n",
+                     (unsigned long long)h.unreachable());
+        return 1.0;
+    }
+    if (!quiet)
+        std::fprintf(stderr,
+                     "skinspace: exposure: gain %.4f (auto: the largest gain <= 1 with %.1f %% of the skin inside the "
+                     "gamut; at gain 1, %.1f %% of it was outside; %llu of %llu skin pixels have a colour no gain "
+                     "brings inside)\n",
+                     *k, 100.0 * kAutoInGamutShare, 100.0 * (1.0 - h.share_inside(1.0)),
+                     (unsigned long long)h.unreachable(), (unsigned long long)(h.reachable() + h.unreachable()));
+    return *k;
+}
+
 }  // namespace
 
 void add_invert_command(CLI::App& app) {
@@ -63,7 +86,7 @@ void add_invert_command(CLI::App& app) {
     struct Opts {
         std::vector<std::string> images;
         std::string table, rgb_csv, output, method, colorspace, ocio_config, mask, layer, previews, mlp, output_colorspace;
-        std::string refine = "untrusted", compression = "piz", layout = "multi";
+        std::string refine = "untrusted", compression = "piz", layout = "multi", exposure;
         int strip_rows = 64, zip_level = 4;
         double unoccluded = PosteriorOptions{}.unoccluded_fraction;
         bool quiet = false, full_float = false;
@@ -87,8 +110,8 @@ void add_invert_command(CLI::App& app) {
                     "image mode: OCIO space of the maps' albedo (R, G, B and albedo.*), e.g. ACEScg; the EXR's "
                     "colorSpace and chromaticities match (default: the working \"Linear Rec.709 (sRGB)\")");
     cmd->add_option("--method", o->method,
-                    "cache (default for images): trilinear lookup in the RGB cache <table>.cache (built and saved "
-                    "when absent), the fit where the cache cell is untrusted; flann (default for CSV): kNN over the "
+                    "cache (default): trilinear lookup in the RGB cache <table>.cache (for images built and saved "
+                    "when absent; for CSV used when present, else flann), the fit where the cache cell is untrusted; flann: kNN over the "
                     "table colours + the fit for every distinct colour; mlp: the compact network's encoder (weights "
                     "--mlp), no fit, no uncertainties");
     cmd->add_option("--mlp", o->mlp, "with --method mlp: weights file (default <table stem>_mlp.bin, e.g. lut/default_mlp.bin)");
@@ -116,6 +139,12 @@ void add_invert_command(CLI::App& app) {
                     "image mode: multi (default: one multi-layer EXR) or per-map (-o names a folder: albedo.exr, "
                     "melanin.exr, ..., occlusion.exr, residual_de00.exr, uncertainty_<map>.exr, one channel Y each)")
         ->check(CLI::IsMember({"multi", "per-map"}));
+    cmd->add_option("--exposure", o->exposure,
+                    "gain applied to the input's linear colours before the inverse: a number > 0, or auto (the largest "
+                    "gain <= 1 that puts 99.5 % of the skin, the mask or every pixel, inside the model's gamut; one gain "
+                    "over all inputs of the call). Default 1: the input is taken as reflectance, and a warning suggests "
+                    "a gain when more than 5 % of the skin is brighter than the model can make. Recorded as "
+                    "skinspace:exposure; the maps' albedo holds input x gain");
     cmd->add_flag("-q,--quiet", o->quiet, "no progress or summary on stderr");
     cmd->add_option("-o,--output", o->output,
                     "output (maps EXR for an image, CSV for --rgb-csv; written atomically). With several inputs or a "
@@ -127,9 +156,8 @@ void add_invert_command(CLI::App& app) {
                                                           : "give either an input image or --rgb-csv, not both");
         const bool image = !o->images.empty();
         InverterSetup setup;
-        setup.method = o->method.empty() ? (image ? InverseMethod::cache : InverseMethod::flann)
-                                         : parse_inverse_method(o->method);  // throws listing the names
-        const InverseMethod method = setup.method;
+        setup.method = o->method.empty() ? InverseMethod::cache : parse_inverse_method(o->method);  // throws listing the names
+        InverseMethod method = setup.method;
         if (!o->mlp.empty() && method != InverseMethod::mlp)
             throw std::invalid_argument("--mlp applies to --method mlp only");
         setup.table_path = o->table;
@@ -150,6 +178,7 @@ void add_invert_command(CLI::App& app) {
         if (o->unoccluded != PosteriorOptions{}.unoccluded_fraction && method == InverseMethod::mlp)
             throw std::invalid_argument("--unoccluded-prior applies to --method flann and cache (the MLP learnt its own)");
         setup.progress = !o->quiet;
+        const ExposureChoice exposure = o->exposure.empty() ? ExposureChoice{} : parse_exposure(o->exposure);
         if (!image && (!o->mask.empty() || !o->layer.empty() || !o->previews.empty() || !o->ocio_config.empty()))
             throw std::invalid_argument("--mask, --layer, --previews and --ocio-config apply to an input image only");
 
@@ -161,8 +190,35 @@ void add_invert_command(CLI::App& app) {
             std::vector<float> working = in.rgb;
             if (src != converter.canonical_name(kWorkingColorSpace))
                 converter.convert_rgb(working.data(), working.size() / 3, src, kWorkingColorSpace);
-            const auto inverter = make_inverter(setup);
-            write_file_atomically(o->output, invert_csv(*inverter, in, working));
+            // Default method: the cache when the table's cache file is usable (same answers as
+            // for images, and a colour in a trusted cell needs no fit), else flann (no build).
+            InverterTables tables;
+            tables.forward = std::make_shared<const ForwardMap>(load_map_table(setup.table_path));
+            if (o->method.empty()) {
+                tables.inverse = std::make_shared<const InverseMap>(tables.forward, setup.inverse);
+                std::string why;
+                const std::string table_path = o->table.empty() ? default_table_path() : o->table;
+                if (auto c = load_usable_cache(*tables.inverse, cache_path_for(table_path), why))
+                    tables.cache = std::make_shared<const RgbCache>(std::move(*c));
+                else
+                    setup.method = InverseMethod::flann;
+            }
+            const auto inverter = make_inverter(setup, tables);
+            double gain = exposure.gain;
+            if (exposure.automatic) {
+                ExposureHistogram h;
+                add_to_exposure_histogram(*gamut_ceiling_for(*inverter, true), working.data(), working.size() / 3, h);
+                gain = report_auto_exposure(h, o->quiet);
+            }
+            apply_exposure(working.data(), working.size() / 3, gain);
+            std::string text = invert_csv(*inverter, in, working);
+            // The gain travels with the parameters (a comment line: forward --params-csv reads on).
+            if (!o->exposure.empty()) {
+                char line[64];
+                std::snprintf(line, sizeof line, "# skinspace:exposure %.6g\n", gain);
+                text = line + text;
+            }
+            write_file_atomically(o->output, text);
             return;
         }
 
@@ -207,6 +263,17 @@ void add_invert_command(CLI::App& app) {
         }
         const auto t_start = std::chrono::steady_clock::now();
         const auto inverter = make_inverter(setup);
+        // The gamut ceiling: for auto (built with the cache if need be), and for the warning
+        // when the user chose no gain (only where a cache is at hand).
+        const auto ceiling = gamut_ceiling_for(*inverter, exposure.automatic);
+        opt.exposure = exposure.gain;
+        if (exposure.automatic) {
+            ExposureHistogram h;
+            for (const BatchInput& in : inputs) h.merge(texture_exposure_histogram(*ceiling, in.path, opt));
+            opt.exposure = report_auto_exposure(h, o->quiet);
+        }
+        if (o->exposure.empty()) opt.ceiling = ceiling.get();
+        ExposureHistogram seen;  // the skin of every tile at gain 1, for the warning
         BatchTotals total;
         for (size_t t = 0; t < inputs.size(); ++t) {
             const std::string multi = per_map ? outputs[t] + "/.all_maps.exr" : outputs[t];
@@ -214,6 +281,7 @@ void add_invert_command(CLI::App& app) {
             const TextureInvertSummary s = invert_texture(*inverter, inputs[t].path, multi, opt);
             if (!s.color_warning.empty()) std::fprintf(stderr, "skinspace: warning: %s\n", s.color_warning.c_str());
             total.add(s);
+            seen.merge(s.exposure_hist);
             if (!o->quiet)
                 print_invert_summary(s, inverse_method_name(method), inputs.size() > 1 ? inputs[t].path + " -> " + outputs[t] : "");
             if (!o->previews.empty()) {
@@ -231,6 +299,7 @@ void add_invert_command(CLI::App& app) {
             }
         }
         if (!o->quiet && inputs.size() > 1) print_batch_total(total, inputs.size(), seconds_since(t_start));
+        if (const std::string w = exposure_warning(seen); !w.empty()) std::fprintf(stderr, "skinspace: warning: %s\n", w.c_str());
     });
 }
 
