@@ -126,7 +126,7 @@ target_link_libraries(skinspace_oiio PRIVATE PkgConfig::OIIO)
 set_target_properties(skinspace_oiio PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON
                       LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 set_source_files_properties(src/image/oiio_plugin.cpp PROPERTIES COMPILE_DEFINITIONS
-  "SKINSPACE_OIIO_BUILD_PATH=\"$<TARGET_FILE:skinspace_oiio>\";SKINSPACE_OIIO_INSTALL_PATH=\"${CMAKE_INSTALL_FULL_LIBDIR}/skinspace/libskinspace_oiio.so\"")
+  "SKINSPACE_OIIO_BUILD_PATH=\"$<TARGET_FILE:skinspace_oiio>\";SKINSPACE_OIIO_INSTALL_PATH=\"${CMAKE_INSTALL_FULL_LIBDIR}/skinspace/libskinspace_oiio.so\";SKINSPACE_INSTALL_LIBDIR=\"${CMAKE_INSTALL_LIBDIR}\"")
 add_dependencies(skinspace_image skinspace_oiio)
 find_package(nlohmann_json 3 REQUIRED)
 skinspace_stage(report DEPS skinspace_inverse nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX)

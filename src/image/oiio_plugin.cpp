@@ -33,7 +33,12 @@ std::vector<std::string> candidates() {
     const fs::path dir = this_module_dir();
     if (!dir.empty()) {
         c.push_back((dir / kPluginFile).string());
-        c.push_back((dir.parent_path() / "lib" / "skinspace" / kPluginFile).string());
+        // An install prefix above: <prefix>/bin/skinspace, <prefix>/lib/python3/dist-packages/
+        // skinspace/_skinspace.so, ... -> <prefix>/<libdir>/skinspace/.
+        for (fs::path up = dir.parent_path(); !up.empty(); up = up.parent_path()) {
+            c.push_back((up / SKINSPACE_INSTALL_LIBDIR / "skinspace" / kPluginFile).string());
+            if (up == up.root_path()) break;
+        }
     }
     c.push_back(SKINSPACE_OIIO_BUILD_PATH);
     c.push_back(SKINSPACE_OIIO_INSTALL_PATH);

@@ -11,7 +11,7 @@
 // Where it is looked for, first found wins:
 //   1. $SKINSPACE_OIIO_PLUGIN (a file path);
 //   2. beside the file holding this code (the executable, or the Python extension module),
-//      then <that dir>/../lib/skinspace/ (an install prefix);
+//      then <dir>/<libdir>/skinspace/ for each folder above it (an install prefix);
 //   3. the build tree's copy and the install prefix's (<libdir>/skinspace/), compiled in.
 // A missing or incompatible plugin is a std::runtime_error naming the paths tried.
 //

@@ -7,6 +7,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <stdexcept>
+#include <thread>
+#include <utility>
 
 #include "color/ocio_convert.h"
 #include "core/output_policy.h"
@@ -41,6 +43,35 @@ struct ResidualHistogram {
         }
         return kBins * kBin;
     }
+};
+
+// Writes one strip at a time on its own thread (the EXR writer is used by one thread at a time:
+// wait() before the next start()). A failure is rethrown by wait(); the destructor waits, so
+// an exception in the caller never leaves a thread writing into freed planes.
+class StripWriter {
+public:
+    explicit StripWriter(LayeredExrWriter& writer) : m_writer(writer) {}
+    ~StripWriter() {
+        if (m_thread.joinable()) m_thread.join();
+    }
+    void start(int rows, const std::vector<const float*>& planes) {
+        m_thread = std::thread([this, rows, &planes] {
+            try {
+                m_writer.write_rows(rows, planes);
+            } catch (...) {
+                m_error = std::current_exception();
+            }
+        });
+    }
+    void wait() {
+        if (m_thread.joinable()) m_thread.join();
+        if (m_error) std::rethrow_exception(std::exchange(m_error, nullptr));
+    }
+
+private:
+    LayeredExrWriter& m_writer;
+    std::thread m_thread;
+    std::exception_ptr m_error;
 };
 
 // The mask, refused when it selects no pixel: a run that inverts nothing is a mistake (an
@@ -126,16 +157,25 @@ TextureInvertSummary invert_texture(const Inverter& inverter, const std::string&
     std::vector<uint32_t> todo_idx(strip_px);
     std::vector<InverseResult> results(strip_px);
     const size_t n_planes = channels.size() - kDefaultRgbLayers.size();
-    std::vector<std::vector<float>> planes(n_planes, std::vector<float>(strip_px));
-    std::vector<const float*> plane_ptr(channels.size());
-    for (size_t c = 0; c < n_planes; ++c) plane_ptr[c] = planes[c].data();
-    for (size_t c = 0; c < kDefaultRgbLayers.size(); ++c) plane_ptr[n_planes + c] = planes[c].data();
+    // Two sets of planes: strip k is compressed and written by a writer thread while strip k+1
+    // is read, converted and inverted into the other set. The stages have serial parts (the JPEG
+    // decoder, the colour dedup, the file writes) that the other stage's threads fill.
+    std::vector<std::vector<float>> planes_buf[2];
+    std::vector<const float*> plane_ptr_buf[2];
+    for (int b = 0; b < 2; ++b) {
+        planes_buf[b].assign(n_planes, std::vector<float>(strip_px));
+        plane_ptr_buf[b].resize(channels.size());
+        for (size_t c = 0; c < n_planes; ++c) plane_ptr_buf[b][c] = planes_buf[b][c].data();
+        for (size_t c = 0; c < kDefaultRgbLayers.size(); ++c) plane_ptr_buf[b][n_planes + c] = planes_buf[b][c].data();
+    }
+    StripWriter strip_writer(writer);
     ResidualHistogram hist;
     Progress progress("invert " + input, height, "rows", options.progress, 5.0);
 
-    for (int row0 = 0; row0 < height; row0 += strip) {
+    for (int row0 = 0, k = 0; row0 < height; row0 += strip, ++k) {
         const int rows = std::min(strip, height - row0);
         const size_t n = size_t(rows) * size_t(width);
+        std::vector<std::vector<float>>& planes = planes_buf[k & 1];
         auto t0 = clock::now();
         reader->read_rows(row0, rows, rgb.data());
         auto t1 = clock::now();
@@ -209,7 +249,8 @@ TextureInvertSummary invert_texture(const Inverter& inverter, const std::string&
         s.non_finite += non_finite;
         s.non_positive += non_positive;
         s.inverted += m;
-        writer.write_rows(rows, plane_ptr);
+        strip_writer.wait();  // strip k - 1 written (its planes are the other set)
+        strip_writer.start(rows, plane_ptr_buf[k & 1]);
         auto t4 = clock::now();
         s.seconds_read += std::chrono::duration<double>(t1 - t0).count();
         s.seconds_convert += std::chrono::duration<double>(t2 - t1).count();
@@ -218,6 +259,7 @@ TextureInvertSummary invert_texture(const Inverter& inverter, const std::string&
         progress.advance(rows);
     }
     auto t0 = clock::now();
+    strip_writer.wait();
     writer.commit();
     s.seconds_write += seconds_since(t0);
     progress.finish();

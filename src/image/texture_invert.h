@@ -14,7 +14,8 @@
 // Method: any Inverter (inverse/inverter.h: flann, cache, mlp), called once a strip; its name is
 // recorded in the maps' attributes.
 //
-// Output is atomic (LayeredExrWriter); a failure or Ctrl-C leaves no file at `output`.
+// Output is atomic (LayeredExrWriter); a failure or Ctrl-C leaves no file at `output`. Strip k is
+// compressed and written on a writer thread while strip k + 1 is inverted (two sets of planes).
 // Thread-safety: runs OpenMP inside; call from one thread.
 #include <cstdint>
 #include <string>
@@ -67,6 +68,8 @@ struct TextureInvertSummary {
     uint64_t non_finite = 0, non_positive = 0;  // bad input pixels (flagged, in_gamut 0)
     InverterStats cache;                        // method cache: lookups taken, refined, missed
     double residual_median_de00 = 0, residual_p99_de00 = 0;  // over inverted, finite pixels
+    // write: the time spent waiting for the writer thread and the final commit (the rest of the
+    // writing overlaps the next strip's read, convert and invert).
     double seconds_read = 0, seconds_convert = 0, seconds_invert = 0, seconds_write = 0;
     double exposure = 1.0;              // the gain applied
     ExposureHistogram exposure_hist;    // with options.ceiling: of the inverted pixels before the gain

@@ -72,18 +72,20 @@ TEST(ExposureHistogram, WarnsWhenMuchOfTheSkinIsOutside) {
     EXPECT_EQ(exposure_warning(fine), "");
 }
 
-TEST(GamutCeiling, BadColoursAreUnreachable) {
-    const GamutCeiling ceiling(testing::test_cache(), testing::test_inverse().options().in_gamut_de00);
+// One test (one build of the test cache per process): bad colours, the gain law, the inverse.
+TEST(GamutCeiling, LawsOnTheTestCache) {
+    const RgbCache& cache = testing::test_cache();
+    const InverseMap& inverse = testing::test_inverse();
+    const GamutCeiling ceiling(cache, inverse.options().in_gamut_de00);
+    const ForwardMap& f = inverse.forward();
+
+    // Bad colours and hues the model does not make are unreachable.
     const float zero[3] = {0, 0.2f, 0.1f}, neg[3] = {-1, 0.2f, 0.1f}, nan[3] = {std::nanf(""), 0.2f, 0.1f};
     const float grey[3] = {0.3f, 0.3f, 0.3f}, green[3] = {0.05f, 0.6f, 0.05f};
     for (const float* c : {zero, neg, nan, grey, green}) EXPECT_TRUE(std::isnan(ceiling.max_gain(c)));
-}
 
-// A gain k moves the colour's log brightness by ln k and leaves its chromaticity: max_gain(k c) =
-// max_gain(c) / k exactly (up to float rounding of the logarithms).
-TEST(GamutCeiling, GainLaw) {
-    const GamutCeiling ceiling(testing::test_cache(), testing::test_inverse().options().in_gamut_de00);
-    const ForwardMap& f = testing::test_inverse().forward();
+    // A gain k moves the colour's log brightness by ln k and leaves its chromaticity:
+    // max_gain(k c) = max_gain(c) / k exactly (up to float rounding of the logarithms).
     std::mt19937_64 rng(11);
     int checked = 0;
     for (int i = 0; i < 50; ++i) {
@@ -98,18 +100,11 @@ TEST(GamutCeiling, GainLaw) {
         ++checked;
     }
     EXPECT_GE(checked, 45) << "typical tones have a ceiling";
-}
 
-// The ceiling against the inverse itself: a typical tone scaled a little below its ceiling is
-// explained (in gamut); scaled a little above, it is not. "A little" is two lattice steps in w:
-// the ceiling is interpolated between lattice points, so it is off by less than one step.
-TEST(GamutCeiling, AgreesWithTheInverseWithinTheLattice) {
-    const RgbCache& cache = testing::test_cache();
-    const InverseMap& inverse = testing::test_inverse();
-    const GamutCeiling ceiling(cache, inverse.options().in_gamut_de00);
-    const ForwardMap& f = inverse.forward();
+    // Against the inverse itself: a typical tone scaled a little below its ceiling is explained
+    // (in gamut); scaled a little above, it is not. "A little" is two lattice steps in w: the
+    // ceiling is interpolated between lattice points, so it is off by less than one step.
     const double margin = std::exp(2.0 * cache.lattice_step(0));
-    std::mt19937_64 rng(12);
     int below_in = 0, above_out = 0, n = 0;
     for (int i = 0; i < 40; ++i) {
         const Eigen::Vector3d c = f.color(testing::random_typical(rng)).rgb_linear;
@@ -121,8 +116,8 @@ TEST(GamutCeiling, AgreesWithTheInverseWithinTheLattice) {
         above_out += inverse.invert(c * (k * margin)).in_gamut ? 0 : 1;
     }
     ASSERT_GE(n, 35);
-    // Every tone: the in-gamut rule is a threshold on the fit's residual, and the fit from the
-    // kNN start can land in another basin than the cache's; allow one tone in ten for that.
+    // The in-gamut rule is a threshold on the fit's residual, and the fit from the kNN start can
+    // land in another basin than the cache's; one tone in ten is allowed for that.
     EXPECT_GE(below_in, n * 9 / 10) << "of " << n;
     EXPECT_GE(above_out, n * 9 / 10) << "of " << n;
 }
