@@ -174,6 +174,8 @@ uint64_t inverse_identity(const InverseOptions& o) {
     add(p.typical_max);
     add(p.typical_min_occlusion);
     add(p.outside_weight);
+    add(p.closure_de76);
+    add(p.closure_prior_scale);
     add(o.max_iterations);
     add(o.in_gamut_de00);
     add(o.fallback_de00);
@@ -251,6 +253,8 @@ FitVector InverseMap::select_start(const Eigen::Vector3d& rgb, const Eigen::Vect
     double ln_q = rgb.cwiseMax(kLogFloor).array().log().mean();
     FitVector best = FitVector::Zero();
     double best_cost = INFINITY;
+    const double closure_scale =
+        prior.closure_prior_scale > 0 && prior.closure_prior_scale <= 1 ? prior.closure_prior_scale : 1.0;
     for (size_t i = 0; i < k; ++i) {
         size_t node = node_of(idx[i]);
         FitVector x;
@@ -258,7 +262,10 @@ FitVector InverseMap::select_start(const Eigen::Vector3d& rgb, const Eigen::Vect
         // Least-squares grey factor in ln RGB, clamped to the box of ln o.
         x[kParamCount] = std::clamp(ln_q - double(m_node_ln_mean[node]), ln_o_min, 0.0);
         Eigen::Vector3d xyz(t.xyz[3 * node], t.xyz[3 * node + 1], t.xyz[3 * node + 2]);
-        double c = (xyz_to_lab(std::exp(x[kParamCount]) * xyz, m_forward->white_xyz()) - lab_target).squaredNorm() +
+        // Ranked as the fit ranks its results (refine.h): closure first, so that the wall does
+        // not steer the fallback away from the nodes that match the colour.
+        double c = (xyz_to_lab(std::exp(x[kParamCount]) * xyz, m_forward->white_xyz()) - lab_target).squaredNorm() /
+                       closure_scale +
                    prior_cost(*m_forward, prior, x);
         // Strict <: on a tie the nearer neighbour (lower rank) wins, deterministically.
         if (c < best_cost) {

@@ -66,8 +66,9 @@ KnnSpace parse_knn_space(const std::string& name);
 const char* knn_space_name(KnnSpace s);
 
 constexpr double kInvalidResidual = 1000.0;
-// Bumped whenever the inverse's results change for the same options (2: posterior start).
-constexpr int kInverseAlgorithmVersion = 2;  // residual reported for a non-finite input
+// Bumped whenever the inverse's results change for the same options (2: posterior start;
+// 3: closure stage and closure-first cost, refine.h).
+constexpr int kInverseAlgorithmVersion = 3;  // residual reported for a non-finite input
 
 struct InverseOptions {
     KnnSpace knn_space = KnnSpace::chroma;
@@ -77,8 +78,10 @@ struct InverseOptions {
     int max_iterations = 8;  // per stage of the fit (closure p99 0.06 at 12, 0.12 at 6; cost ~linear)
     double in_gamut_de00 = 1.0;
     // When the fit from the start grid leaves more than this (dE00), it is redone from the best
-    // table node and the lower cost kept.
-    double fallback_de00 = 0.3;
+    // table node and the lower cost kept. 0.05 (was 0.3): the closure p99 target of issue 13;
+    // on the test table's full ranges 0.3 leaves closure p99 at 0.06, 0.05 at < 0.05
+    // (tests/inverse/inverse_closure_test.cpp).
+    double fallback_de00 = 0.05;
     bool uncertainty = true;
     double uncertainty_de00 = 1.0;
     // The posterior-mean start (posterior_start.h) and how strongly the fit is anchored to it:

@@ -15,6 +15,13 @@ namespace {
 // matched long before: beyond it LM only creeps along the family of solutions towards the
 // prior optimum (1e-9 -> 1e-5: same closure on 1000 typical tones, 1.6x the throughput).
 constexpr double kGainTol = 1e-5;
+// Closure stage: converged when a step gains less than this share of its cost (quadratic
+// convergence of the colour match gains far more per step until it is exact).
+constexpr double kClosureGainTol = 1e-3;
+// The closure stage's iteration budget, in units of max_iterations: it runs only where the
+// first fit left a colour error, often from a start at a bound (on the test table's full ranges
+// 1x leaves 2 % of tones above 0.05 dE00, 2x 1 %).
+constexpr int kClosureIterationFactor = 2;
 constexpr int kPriorRows = 2 * kFitDims;  // per variable: pull to the centre, typical-range wall
 constexpr int kRows = 3 + kPriorRows;
 using Residual = Eigen::Matrix<double, kRows, 1>;
@@ -33,18 +40,20 @@ struct Box {
 // Distance of x outside [lo, hi] (signed; 0 inside).
 inline double excess(double x, double lo, double hi) { return x < lo ? x - lo : (x > hi ? x - hi : 0.0); }
 
-Box make_box(const ForwardMap& f, const FitPrior& prior) {
+// scale multiplies the prior and wall terms of the cost (the closure stage: closure_prior_scale).
+Box make_box(const ForwardMap& f, const FitPrior& prior, double scale = 1.0) {
     Box b;
+    const double s = std::sqrt(scale);
     for (int d = 0; d < kParamCount; ++d) {
         b.lo[d] = f.u_min(d);
         b.hi[d] = f.u_max(d);
         b.span[d] = b.hi[d] - b.lo[d];
         b.center[d] = std::clamp(warp_forward(f.table().grid.axes[d].warp, prior.center_value[d]), b.lo[d], b.hi[d]);
-        b.sqrt_w[d] = std::sqrt(prior.weight[d]);
+        b.sqrt_w[d] = s * std::sqrt(prior.weight[d]);
         const Warp w = f.table().grid.axes[d].warp;
         b.typical_lo[d] = std::clamp(warp_forward(w, prior.typical_min[d]), b.lo[d], b.hi[d]);
         b.typical_hi[d] = std::clamp(warp_forward(w, prior.typical_max[d]), b.typical_lo[d], b.hi[d]);
-        b.sqrt_w_out[d] = std::sqrt(prior.outside_weight);
+        b.sqrt_w_out[d] = s * std::sqrt(prior.outside_weight);
     }
     b.lo[kParamCount] = prior.fit_occlusion ? std::log(prior.min_occlusion) : 0.0;
     b.hi[kParamCount] = 0;
@@ -52,11 +61,11 @@ Box make_box(const ForwardMap& f, const FitPrior& prior) {
     // A centre outside (0, 1] (or NaN) falls back to o = 1.
     double oc = prior.occlusion_center > 0 && prior.occlusion_center <= 1 ? prior.occlusion_center : 1.0;
     b.center[kParamCount] = std::clamp(std::log(oc), b.lo[kParamCount], 0.0);
-    b.sqrt_w[kParamCount] = std::sqrt(prior.occlusion_weight);
+    b.sqrt_w[kParamCount] = s * std::sqrt(prior.occlusion_weight);
     double tmin = prior.typical_min_occlusion > 0 ? prior.typical_min_occlusion : prior.min_occlusion;
     b.typical_lo[kParamCount] = std::clamp(std::log(tmin), b.lo[kParamCount], 0.0);
     b.typical_hi[kParamCount] = 0;
-    b.sqrt_w_out[kParamCount] = std::sqrt(prior.outside_weight);
+    b.sqrt_w_out[kParamCount] = s * std::sqrt(prior.outside_weight);
     return b;
 }
 
@@ -120,8 +129,9 @@ bool cholesky_solve(const Eigen::Matrix<double, kFitDims, kFitDims>& M, const Fi
 }
 
 // LM over the variables in `free` (the others stay at res.x); res holds the start on entry.
+// gain_tol: converged when an accepted step gains less than gain_tol * (gain_floor + cost).
 void lm(const ForwardMap& f, const Box& b, const Eigen::Vector3d& target, const FreeMask& free,
-        int max_iterations, FitResult& res) {
+        int max_iterations, FitResult& res, double gain_tol = kGainTol, double gain_floor = 1.0) {
     Residual r, r_new;
     Jacobian J, J_new;
     Eigen::Vector3d lab_new;
@@ -178,7 +188,7 @@ void lm(const ForwardMap& f, const Box& b, const Eigen::Vector3d& target, const 
                 accepted = true;
                 // Converged: the cost no longer moves at the 1e-9 relative level, or the step
                 // is below 1e-7 of a warped axis (far below a table cell, ~0.05-0.1).
-                if (gain < kGainTol * (1 + res.cost) || step.cwiseAbs().maxCoeff() < 1e-7) return;
+                if (gain < gain_tol * (gain_floor + res.cost) || step.cwiseAbs().maxCoeff() < 1e-7) return;
                 break;
             }
             lambda *= nu;
@@ -192,8 +202,8 @@ void lm(const ForwardMap& f, const Box& b, const Eigen::Vector3d& target, const 
 
 FitVector prior_center(const ForwardMap& f, const FitPrior& prior) { return make_box(f, prior).center; }
 
-double prior_cost(const ForwardMap& f, const FitPrior& prior, const FitVector& x) {
-    Box b = make_box(f, prior);
+namespace {
+double box_prior_cost(const Box& b, const FitVector& x) {
     double c = 0;
     for (int d = 0; d < kFitDims; ++d) {
         double t = b.sqrt_w[d] * (x[d] - b.center[d]) / b.span[d];
@@ -201,6 +211,11 @@ double prior_cost(const ForwardMap& f, const FitPrior& prior, const FitVector& x
         c += t * t + e * e;
     }
     return c;
+}
+}  // namespace
+
+double prior_cost(const ForwardMap& f, const FitPrior& prior, const FitVector& x) {
+    return box_prior_cost(make_box(f, prior), x);
 }
 
 FitResult refine_fit(const ForwardMap& f, const Eigen::Vector3d& target, const FitVector& x0,
@@ -220,6 +235,24 @@ FitResult refine_fit(const ForwardMap& f, const Eigen::Vector3d& target, const F
     } else {
         lm(f, b, target, kAll, max_iterations, res);
     }
+    // Closure stage: the prior-weighted fit traded some colour for plausibility (the wall and
+    // the anchor pull harder than the colour's slope where the exact solutions lie outside the
+    // typical box). Continue from there with the prior and wall scaled by closure_prior_scale:
+    // the colour term now dominates, and with LM's Marquardt damping (scaled by the colour
+    // curvature) the step is the nearest exact solution to the stage-one point, so the prior's
+    // choice along the family is kept and only the colour is corrected. Where no exact solution
+    // exists (out of gamut), this is the nearest colour the model makes in CIELAB (dE76) within
+    // the table's box, the tiny prior breaking ties.
+    const double scale = prior.closure_prior_scale > 0 && prior.closure_prior_scale <= 1 ? prior.closure_prior_scale : 1.0;
+    if (scale < 1 && (res.lab - target).norm() > prior.closure_de76) {
+        Box bc = make_box(f, prior, scale);
+        // Converged when a step gains < 1e-3 of the (now colour-dominated) cost: no absolute
+        // floor, since the scaled cost is small by construction.
+        lm(f, bc, target, kAll, kClosureIterationFactor * max_iterations, res, kClosureGainTol, 0.0);
+    }
+    // The reported cost ranks fits closure first (the closure stage's objective, unscaled):
+    // |dLab|^2 / scale + prior. Callers compare fits of one colour by it.
+    res.cost = (res.lab - target).squaredNorm() / scale + box_prior_cost(b, res.x);
     return res;
 }
 

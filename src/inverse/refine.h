@@ -34,6 +34,13 @@
 // occlusion vs darker skin at o = 1; issue 4 ramp): the lower cost wins there, and the winner
 // can switch between neighbouring colours.
 //
+// Closure stage (closure_de76, closure_prior_scale): where the prior-weighted fit leaves a colour
+// error (exact solutions outside the typical box, where the wall and the anchor trade closure
+// for plausibility: issue 13), the fit continues with the prior and wall scaled down, from the
+// stage-one point: the colour is matched by the nearest exact solution (LM with Marquardt
+// scaling), so the prior still chooses along the family but never trades closure. Out of gamut
+// it gives the nearest colour the model makes in CIELAB (dE76) within the table's box.
+//
 // Bounds: projected steps, with variables at a bound whose gradient points outwards frozen
 // for that step, so an iterate never leaves the box (a test checks it). A non-finite start
 // coordinate is replaced by the prior centre.
@@ -65,11 +72,21 @@ struct FitPrior {
     std::array<double, kParamCount> typical_max = kTypicalSkinMax;
     double typical_min_occlusion = 0.1;
     double outside_weight = 30;
+    // Closure stage (refine_fit): when the fit above leaves a colour error above closure_de76
+    // (CIELAB dE76), it continues with the prior and wall scaled by closure_prior_scale (cost),
+    // so that it closes on every colour the model can make; 1 turns the stage off.
+    // 1e-4: the colour then outweighs a full-span move of the prior (~1 dE^2) by 1e4, i.e. the
+    // prior can hold back at most ~0.01 dE. 0.002 dE76 (~0.001-0.002 dE00): below the table's
+    // interpolation error, so typical tones, which stage one already closes, pay nothing.
+    double closure_de76 = 0.002;
+    double closure_prior_scale = 1e-4;
 };
 
 struct FitResult {
     FitVector x = FitVector::Zero();
     Eigen::Vector3d lab = Eigen::Vector3d::Zero();  // of the fitted colour
+    // Closure first: |Lab - target|^2 / closure_prior_scale + prior_cost(x) (dE^2): of two fits
+    // of a colour, the one that matches it better wins unless they match equally well.
     double cost = 0;
     int iterations = 0;
 };

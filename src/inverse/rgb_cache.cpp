@@ -197,7 +197,14 @@ InverseResult RgbCache::invert(const InverseMap& inverse, const Eigen::Vector3d&
         // The interpolated start can sit between two solution basins (see the header) and the
         // fit then stalls on a poor match; retry from the nearest solved corner, then by the
         // full FLANN path, keeping the best match. Only the few colours above kRefineAboveDe00 pay.
-        if (r.residual_de00 > kRefineAboveDe00) {
+        // Where every corner's fit is itself out of gamut, the colour lies off the gamut and the
+        // fit's residual is the distance to it (its projection), not a stalled start: no retry.
+        float corner_min = INFINITY;
+        for (int c = 0; c < 8; ++c)
+            if (m_x[base * Slot::stride + m_corner[c] + Slot::valid] > 0)
+                corner_min = std::min(corner_min, m_aux[(base + m_corner[c] / Slot::stride) * AuxSlot::stride + AuxSlot::residual]);
+        const bool off_gamut = !(corner_min < float(m_in_gamut_de00));
+        if (r.residual_de00 > kRefineAboveDe00 && !off_gamut) {
             int best = -1;
             for (int c = 0; c < 8; ++c)
                 if (m_x[base * Slot::stride + m_corner[c] + Slot::valid] > 0 && (best < 0 || w[c] > w[best])) best = c;
@@ -207,7 +214,7 @@ InverseResult RgbCache::invert(const InverseMap& inverse, const Eigen::Vector3d&
             InverseResult r1 = inverse.invert_from(rgb, x1);
             if (r1.residual_de00 < r.residual_de00) r = r1;
         }
-        if (r.residual_de00 > kRefineAboveDe00 && fallback) {
+        if (r.residual_de00 > kRefineAboveDe00 && fallback && !off_gamut) {
             InverseResult r2 = inverse.invert(rgb);
             if (r2.residual_de00 < r.residual_de00) return r2;
         }

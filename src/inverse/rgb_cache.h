@@ -9,18 +9,20 @@
 // off the grey diagonal. Each axis has `resolution` points; its range is the table's node range
 // plus kPadCells lattice cells each side.
 //
-// Points. Only lattice points near the table's gamut are solved (InverseMap::invert, the FLANN +
-// Levenberg-Marquardt path, with its options): those whose chromaticity cell is within
-// kPadCells of a table colour (the table's nodes, sub-sampled in u when the table is small)
-// and whose w is within kPadCells of that chromaticity's w range (w_min + ln min_occlusion ..
-// w_max). The others are "unsolved". Each kNN start picks its basin of the fit on its own, so
-// `continuation_passes` passes then re-fit every point from its own and its 6 neighbours'
-// solutions and keep the lowest cost (Jacobi, independent of the thread count). Per point: the
-// warped parameters u (grid.h), ln o, a valid flag, the fit's residual dE00 and the six
-// InverseResult uncertainties (float).
+// Points. Every lattice point is solved (InverseMap::invert, the FLANN + Levenberg-Marquardt
+// path, with its options; issue 13): those near the table's gamut (chromaticity cell within
+// kPadCells of a table colour, w within kPadCells of that chromaticity's w range) first, the
+// others get their projection, the nearest colour the model makes (refine.h closure stage), so
+// no colour inside the lattice needs a fit from scratch. Each kNN start picks its basin of the
+// fit on its own, so `continuation_passes` passes then re-fit every point from its own and its
+// 6 neighbours' solutions and keep the lowest cost (Jacobi, independent of the thread count).
+// Per point: the warped parameters u (grid.h), ln o, a valid flag, the fit's residual dE00 and
+// the six InverseResult uncertainties (float).
 //
-// Cell check. A cell is "trusted" when its 8 corners are solved with fits in gamut and the
-// interpolated parameters at its centre reproduce the centre's colour within 0.05 dE00. Where
+// Cell check. A cell is "trusted" when its 8 corners are solved and the interpolated parameters
+// at its centre reproduce the centre's colour within 0.05 dE00 of the best match there: of the
+// colour itself where the corners' fits are in gamut, else of the centre's own fit (its
+// projection) from the interpolated start. Where
 // the solution jumps between basins across a cell (melanin vs occlusion and thickness trade
 // off), or bends sharply, interpolated parameters give a poor colour; those cells fail the check.
 //
@@ -83,9 +85,9 @@ struct CacheSample {
 };
 constexpr uint8_t kCacheHit = 1;      // the colour is inside the lattice with >= 1 solved corner
 constexpr uint8_t kCacheEdge = 2;     // some corners were unsolved (renormalised)
-// The cell passed the build's check: 8 solved corners with fits in gamut, and the interpolated
-// parameters at the cell's centre reproduce its colour within 0.05 dE00. In gamut, and the
-// lookup alone is trusted (no refinement needed).
+// The cell passed the build's check: 8 solved corners, and the interpolated parameters at the
+// cell's centre reproduce its colour within 0.05 dE00 of the best match (the colour itself in
+// gamut, its projection off the gamut): the lookup alone is trusted (no refinement needed).
 constexpr uint8_t kCacheTrusted = 4;
 
 class RgbCache {
@@ -125,6 +127,8 @@ public:
     // o = 1, residual kInvalidResidual, in_gamut 0. `inverse` must be on the cache's table.
     // With refinement, a fit that ends above kRefineAboveDe00 is retried from the nearest solved
     // corner's solution and then (with `fallback`) by inverse.invert; the best match is kept.
+    // Not where every corner's fit is out of gamut: the colour is off the gamut and the fit from
+    // the interpolated start is its projection.
     InverseResult invert(const InverseMap& inverse, const Eigen::Vector3d& rgb, CacheRefine refine,
                          bool fallback = true) const;
     void invert_batch(const InverseMap& inverse, const float* rgb, size_t n, InverseResult* out,

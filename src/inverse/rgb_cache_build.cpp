@@ -136,19 +136,25 @@ RgbCache RgbCache::build(const InverseMap& inverse, const RgbCacheOptions& opt) 
                     dmin[i] = std::min(dmin[i], wmin[j]);
                     dmax[i] = std::max(dmax[i], wmax[j]);
                 }
-    std::vector<size_t> todo;
+    // Every lattice point is solved: those off the gamut get their projection (the fit's closure
+    // stage, refine.h: the nearest colour the model makes, dE76), so a colour anywhere in the
+    // lattice starts from a solved cell instead of a fit from scratch (issue 13). The gate above
+    // (wmin / wmax) only sets the order of the work: points near the gamut first.
+    std::vector<size_t> todo, far;
     for (int iw = 0; iw < n; ++iw) {
         double w = c.m_min[0] + iw * c.m_step[0];
         for (size_t j = 0; j < n2; ++j) {
-            if (!(dmax[j] >= dmin[j])) continue;
-            if (w >= dmin[j] + ln_omin - kPadCells * c.m_step[0] && w <= dmax[j] + kPadCells * c.m_step[0])
-                todo.push_back(size_t(iw) * n2 + j);
+            const bool near = dmax[j] >= dmin[j] && w >= dmin[j] + ln_omin - kPadCells * c.m_step[0] &&
+                              w <= dmax[j] + kPadCells * c.m_step[0];
+            (near ? todo : far).push_back(size_t(iw) * n2 + j);
         }
     }
+    todo.insert(todo.end(), far.begin(), far.end());
     c.m_x.assign(size_t(n) * n2 * Slot::stride, 0.0f);
     c.m_aux.assign(size_t(n) * n2 * AuxSlot::stride, 0.0f);
     if (opt.progress)
-        std::fprintf(stderr, "build-cache: %d^3 lattice, solving %zu points near the gamut\n", n, todo.size());
+        std::fprintf(stderr, "build-cache: %d^3 lattice, solving %zu points (%zu near the gamut)\n", n, todo.size(),
+                     todo.size() - far.size());
     std::atomic<size_t> done{0};
 #pragma omp parallel for schedule(dynamic, 64)
     for (long i = 0; i < long(todo.size()); ++i) {
@@ -260,7 +266,6 @@ void RgbCache::check_cells(const InverseMap& inverse, const RgbCacheOptions& opt
                 }
                 if (!all) continue;
                 ++full;
-                if (!(worst < m_in_gamut_de00)) continue;
                 const Eigen::Vector3d rgb = lattice_rgb(m_min[0] + (double(iw) + 0.5) * m_step[0],
                                                         m_min[1] + (double(ic1) + 0.5) * m_step[1],
                                                         m_min[2] + (double(ic2) + 0.5) * m_step[2]);
@@ -268,7 +273,12 @@ void RgbCache::check_cells(const InverseMap& inverse, const RgbCacheOptions& opt
                 for (int d = 0; d < kParamCount; ++d) u[d] = x[d];
                 const Eigen::Vector3d lab = xyz_to_lab(std::exp(x[kParamCount]) * forward.xyz_warped(u), forward.white_xyz());
                 const Eigen::Vector3d target = xyz_to_lab(linear_srgb_to_xyz(rgb), forward.white_xyz());
-                if (ciede2000(lab, target) <= kCellCheckDe00) {
+                // Off the gamut (a corner's fit not in gamut) the lookup should give the
+                // projection: compare with the fit of the centre from the interpolated start
+                // (the best match the model makes there) instead of with an exact match.
+                double best = 0;
+                if (!(worst < m_in_gamut_de00)) best = inverse.invert_from(rgb, x).residual_de00;
+                if (ciede2000(lab, target) <= best + kCellCheckDe00) {
                     m_x[base * Slot::stride + Slot::trusted] = 1.0f;
                     ++good;
                 }

@@ -18,6 +18,20 @@ namespace skinspace {
 
 std::vector<SkinParams> typical_tones(const ForwardMap& forward, size_t n, uint64_t seed);
 
+// n tones in the box [lo, hi] (natural units, clamped to the table's ranges; +-inf for an
+// axis's full range), from std::mt19937_64(seed), one draw per axis in axis order: uniform in
+// natural units on the axes where natural[d], else uniform in the table's warped axis.
+// The issue 13 acceptance sets: full_range_box() (the whole table, warped) and
+// off_typical_box() (eumelanin ratio and oxygenation U(0.5, 0.95) and thickness U(20, 300) um,
+// natural; melanin and blood over the typical box, warped).
+struct ToneBox {
+    ParamArray lo, hi;
+    std::array<bool, kParamCount> natural{};
+};
+ToneBox full_range_box();
+ToneBox off_typical_box();
+std::vector<SkinParams> box_tones(const ForwardMap& forward, size_t n, uint64_t seed, const ToneBox& box);
+
 struct SkinRamp {
     SkinParams light, dark;
 };

@@ -34,6 +34,8 @@ std::vector<Mutation> mutations() {
         {"prior.typical_max", [](InverseOptions& o) { o.prior.typical_max[3] = 0.95; }},
         {"prior.typical_min_occlusion", [](InverseOptions& o) { o.prior.typical_min_occlusion *= 2; }},
         {"prior.outside_weight", [](InverseOptions& o) { o.prior.outside_weight *= 2; }},
+        {"prior.closure_de76", [](InverseOptions& o) { o.prior.closure_de76 *= 2; }},
+        {"prior.closure_prior_scale", [](InverseOptions& o) { o.prior.closure_prior_scale = 1; }},
         {"max_iterations", [](InverseOptions& o) { o.max_iterations += 1; }},
         {"in_gamut_de00", [](InverseOptions& o) { o.in_gamut_de00 *= 2; }},
         {"fallback_de00", [](InverseOptions& o) { o.fallback_de00 *= 2; }},
@@ -68,7 +70,7 @@ TEST(InverseIdentity, EveryOptionChangesTheIdentity) {
 
 // A field added to the options changes these sizes: add it to inverse_identity() and to
 // mutations() above, then update the sizes (x86-64, libstdc++).
-constexpr size_t kFitPriorBytes = 216, kPosteriorOptionsBytes = 56, kInverseOptionsBytes = 392;
+constexpr size_t kFitPriorBytes = 232, kPosteriorOptionsBytes = 56, kInverseOptionsBytes = 408;
 
 TEST(InverseIdentity, TheOptionStructsHaveNoFieldTheTestDoesNotKnow) {
     EXPECT_EQ(sizeof(FitPrior), kFitPriorBytes) << "FitPrior changed: see the comment above";

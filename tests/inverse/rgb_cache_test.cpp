@@ -58,11 +58,12 @@ std::vector<double> closure(CacheRefine refine, int tones, uint64_t seed, bool f
     return de;
 }
 
-TEST(RgbCache, SolvesOnlyNearTheGamut) {
+// Issue 13: every lattice point is solved (off the gamut with its projection), so no colour
+// inside the lattice needs a fit from scratch.
+TEST(RgbCache, SolvesEveryPoint) {
     const RgbCache& c = cache();
     EXPECT_EQ(c.points(), size_t(kTestResolution) * kTestResolution * kTestResolution);
-    EXPECT_GT(c.solved_points(), 0u);
-    EXPECT_LT(c.solved_points(), c.points() / 2) << "most of the chromaticity box is not skin";
+    EXPECT_EQ(c.solved_points(), c.points());
 }
 
 TEST(RgbCache, ClosureWithRefinementMeetsIssueTargets) {
@@ -199,8 +200,13 @@ TEST(RgbCache, AnyInputIsSafe) {
         for (int k = 0; k < 3; ++k) rgb.push_back(float(c[k]));
     std::vector<CacheSample> out(bad.size());
     cache().lookup_batch(rgb.data(), bad.size(), out.data());
+    // Invalid colours miss. A valid colour off the gamut inside the lattice ((1, 1, 1)) may sit
+    // in a trusted cell (its lookup is its projection, issue 13); in_gamut is 0 above.
     for (size_t i = 0; i < bad.size(); ++i)
-        EXPECT_FALSE(out[i].flags & kCacheTrusted) << bad[i].transpose();
+        if (!(bad[i].allFinite() && bad[i].minCoeff() > 0)) {
+            EXPECT_FALSE(out[i].flags & kCacheTrusted) << bad[i].transpose();
+            EXPECT_FALSE(out[i].flags & kCacheHit) << bad[i].transpose();
+        }
 }
 
 TEST(RgbCache, BatchEqualsSingle) {

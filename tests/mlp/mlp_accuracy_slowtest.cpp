@@ -1,6 +1,6 @@
 // Issue 5 acceptance of the shipped MLP (lut/default_mlp.bin on lut/default.h5): closure on
 // held-out typical tones, decoder spectra vs the table's node spectra, and smoothness (total
-// variation of melanin and blood) on the 1000-step ramp of inverse_open_slowtest.cpp and on the
+// variation of melanin and blood) on the 1000-step ramp of inverse/typical_tones.h (acceptance_ramp) and on the
 // demo face, against the FLANN inverse. Slow suite (ctest -L slow). The full report, with the
 // decoder closure, occlusion split and timings: tools/bench/mlp_accuracy_tool.
 #include <gtest/gtest.h>

@@ -5,6 +5,7 @@
 //                             [--prior-weights w1,w2,w3,w4,w5] [--iterations N] [--no-staged]
 //                             [--no-uncertainty] [--ramp-dump CSV]
 //                             [--no-oracle] [--no-texture] [--stage-two-de D]
+//                             [--no-closure-stage] [--sets-only]
 //
 // Held-out tones: random off-grid parameters, uniform in the warped coordinates within the
 // MODEL.md typical-skin ranges (fixed seed), rgb = ForwardMap colour (so closure measures the
@@ -15,6 +16,13 @@
 //   ramp       1000 steps between two skin colours: max step / median step per parameter (<= 5)
 //   bad input  (0,0,1), (0,0,0), (1,1,1), negative, NaN, Inf, 1e6: finite outputs, in_gamut
 //   speed      colours/s of invert_batch on this machine's OpenMP threads
+//   tone sets  (issue 13) closure dE00 median / p99 / max, median relative melanin error and
+//              median |o error| on 2000 tones uniform over the full table ranges (warped axes)
+//              and on 2000 off-typical tones (eumelanin ratio, oxygenation U(0.5, 0.95), thickness
+//              20-300 um; inverse/typical_tones.h), each at o = 1 and o ~ U[0.3, 1]
+//              (targets: closure median <= 0.01, p99 <= 0.05).
+// --no-closure-stage: the fit without its closure stage (closure_prior_scale 1: the fit before
+// issue 13), for before / after figures. --sets-only: only the tone sets.
 #include <omp.h>
 
 #include <algorithm>
@@ -50,7 +58,7 @@ int main(int argc, char** argv) try {
     size_t n = 2000;
     InverseOptions base;
     std::string ramp_dump;
-    bool oracle = true, texture = true;
+    bool oracle = true, texture = true, sets_only = false;
     for (int i = 1; i < argc; ++i) {
         std::string a = argv[i];
         auto next = [&]() -> std::string {
@@ -69,6 +77,8 @@ int main(int argc, char** argv) try {
         else if (a == "--no-oracle") oracle = false;
         else if (a == "--stage-two-de") base.prior.stage_two_de76 = std::stod(next());
         else if (a == "--no-texture") texture = false;
+        else if (a == "--no-closure-stage") base.prior.closure_prior_scale = 1;
+        else if (a == "--sets-only") sets_only = true;
         else if (a == "--prior-weights") {
             std::string v = next();
             size_t pos = 0;
@@ -100,6 +110,7 @@ int main(int argc, char** argv) try {
             rgb_occ[3 * i + k] = float(occ[i] * c.rgb_linear[k]);
         }
     }
+    if (sets_only) spaces.clear();
     for (const std::string& s : spaces) {
         InverseOptions opt = base;
         opt.knn_space = parse_knn_space(s);
@@ -178,6 +189,48 @@ int main(int argc, char** argv) try {
     InverseOptions opt = base;
     opt.knn_space = parse_knn_space(spaces.size() == 1 ? spaces[0] : "chroma");
     InverseMap inv(forward, opt);
+    {
+        // Issue 13 tone sets: colours from the forward map (so an exact solution exists), closure
+        // recomputed here through the forward map.
+        const std::pair<const char*, ToneBox> sets[] = {{"full table ranges", full_range_box()},
+                                                        {"off-typical (phi, oxy U(0.5,0.95), 20-300 um)", off_typical_box()}};
+        std::printf("\ntone sets (issue 13; closure targets median <= 0.01, p99 <= 0.05 dE00)%s:\n",
+                    opt.prior.closure_prior_scale < 1 ? "" : " WITHOUT the closure stage");
+        for (const auto& [name, box] : sets) {
+            auto set = box_tones(*forward, 2000, 4242, box);
+            std::mt19937_64 srng(98);
+            std::uniform_real_distribution<double> O(0.3, 1.0);
+            for (int occluded = 0; occluded < 2; ++occluded) {
+                std::vector<float> c(3 * set.size());
+                std::vector<double> o_true(set.size(), 1.0);
+                for (size_t i = 0; i < set.size(); ++i) {
+                    if (occluded) o_true[i] = O(srng);
+                    Eigen::Vector3d v = o_true[i] * forward->color(set[i]).rgb_linear;
+                    for (int k = 0; k < 3; ++k) c[3 * i + k] = float(v[k]);
+                }
+                std::vector<InverseResult> r(set.size());
+                auto t1 = std::chrono::steady_clock::now();
+                inv.invert_batch(c.data(), set.size(), r.data());
+                double ts = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+                std::vector<double> de, me, oe;
+                size_t above = 0;
+                for (size_t i = 0; i < set.size(); ++i) {
+                    Eigen::Vector3d lab_in = xyz_to_lab(o_true[i] * forward->color(set[i]).xyz, forward->white_xyz());
+                    Eigen::Vector3d lab_fit = xyz_to_lab(r[i].occlusion * forward->color(r[i].params).xyz, forward->white_xyz());
+                    de.push_back(ciede2000(lab_fit, lab_in));
+                    above += de.back() > 0.1;
+                    me.push_back(std::abs(r[i].params.melanin - set[i].melanin) / set[i].melanin);
+                    oe.push_back(std::abs(r[i].occlusion - o_true[i]));
+                }
+                std::printf("  %s, o %s: closure dE00 median %.4f p99 %.4f max %.4f (> 0.1: %.1f %%); median rel. melanin "
+                            "error %.3f, median |o error| %.4f; %.3g colours/s\n",
+                            name, occluded ? "~U[0.3,1]" : "= 1", quantile(de, 0.5), quantile(de, 0.99), quantile(de, 1),
+                            100.0 * double(above) / double(set.size()), quantile(me, 0.5), quantile(oe, 0.5),
+                            double(set.size()) / ts);
+            }
+        }
+    }
+    if (sets_only) return 0;
     {
         const SkinRamp ramp = acceptance_ramp();
         Eigen::Vector3d ca = forward->color(ramp.light).rgb_linear, cb = forward->color(ramp.dark).rgb_linear;

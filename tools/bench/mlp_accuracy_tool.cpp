@@ -9,7 +9,7 @@
 //   spectra   decoder spectrum vs the table's node spectra (PCA of the Monte Carlo) at random
 //             nodes of the typical box (training never sees a node: its tones are off-grid):
 //             RMS over wavelengths, median and p99;
-//   ramp      the 1000-step ramp of tests/inverse/inverse_open_slowtest.cpp: total variation
+//   ramp      the 1000-step ramp of inverse/typical_tones.h (acceptance_ramp): total variation
 //             sum |p_{i+1} - p_i| of melanin and blood and the ramp closure, mlp vs flann;
 //   texture   the demo face (synthesize_face + render_albedo, 256 px): mean |neighbour
 //             difference| of the melanin and blood maps (anisotropic TV per pixel), closure and

@@ -4,7 +4,7 @@
 // usage: occlusion_floor_tool [TABLE=lut/default.h5] [--draws N=1000000] [--k K=1024]
 //                             [--kernel SIGMA=0.003] [--tones N=1000]
 //
-// Tones: the occlusion test (tests/inverse/inverse_open_slowtest.cpp): typical skin
+// Tones: the occlusion test (formerly tests/inverse/inverse_open_slowtest.cpp; now inverse_closure_tool): typical skin
 // uniform in the warped axes (seed 20240), darkened by o ~ U[0.3, 1] (seed 99). The floor: the
 // exact posterior of (p, o) given the colour, under exactly that distribution as the prior,
 // by importance sampling of N independent draws (seed 7): each draw of chromaticity within the

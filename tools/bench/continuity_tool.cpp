@@ -1,0 +1,155 @@
+// continuity_tool: is the inverse a continuous function of the colour? (issue 13)
+//
+// usage: continuity_tool [TABLE=lut/default.h5] [--colours N=1000] [--relative E=1e-3]
+//                        [--method cache|flann|both] [--worst K=5]
+//
+// Colours: N tones uniform over the full table ranges (warped axes, inverse/typical_tones.h
+// full_range_box, seed 31) and N typical tones (typical_tones, seed 32), each darkened by
+// o ~ U[0.3, 1] (seed 33): colours of the forward map, so in gamut by construction. Each is
+// perturbed once, channel c times (1 + E n_c) with n a random unit vector (seed 34), so the
+// colour moves by E relative. Both are inverted through the Inverter the CLI uses (make_inverter:
+// method cache with its default refinement, reading / building <table>.cache; and flann).
+// Prints, per parameter and occlusion, the change as % of the axis' span (natural units; the
+// table's range, occlusion (0, 1]) median and p99 over the pairs in gamut (targets: median
+// <= 0.5 %, p99 <= 3 %), the per-pair maximum over the six axes, and the K worst pairs.
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "core/paths.h"
+#include "inverse/inverter.h"
+#include "inverse/typical_tones.h"
+#include "table/table_io.h"
+
+using namespace skinspace;
+
+namespace {
+
+double quantile(std::vector<double> v, double q) {
+    if (v.empty()) return NAN;
+    std::sort(v.begin(), v.end());
+    double pos = q * double(v.size() - 1);
+    size_t i = size_t(pos);
+    return i + 1 < v.size() ? v[i] + (pos - double(i)) * (v[i + 1] - v[i]) : v[i];
+}
+
+std::array<double, kFitDims> as_array(const InverseResult& r) {
+    auto p = params_to_array(r.params);
+    return {p[0], p[1], p[2], p[3], p[4], r.occlusion};
+}
+
+void measure(const Inverter& inv, const char* set_name, const std::vector<float>& a, const std::vector<float>& b,
+             size_t worst_k) {
+    const size_t n = a.size() / 3;
+    std::vector<InverseResult> ra(n), rb(n);
+    inv.invert(a.data(), n, ra.data());
+    inv.invert(b.data(), n, rb.data());
+    std::array<double, kFitDims> span;
+    for (int d = 0; d < kParamCount; ++d) span[d] = inv.forward().table().grid.axes[size_t(d)].max - inv.forward().table().grid.axes[size_t(d)].min;
+    span[kParamCount] = 1.0;
+    std::array<std::vector<double>, kFitDims> change;
+    std::vector<std::pair<double, size_t>> worst;
+    size_t skipped = 0;
+    for (size_t i = 0; i < n; ++i) {
+        if (!ra[i].in_gamut || !rb[i].in_gamut) {
+            ++skipped;
+            continue;
+        }
+        auto pa = as_array(ra[i]), pb = as_array(rb[i]);
+        double m = 0;
+        for (int d = 0; d < kFitDims; ++d) {
+            double c = 100.0 * std::abs(pb[d] - pa[d]) / span[d];
+            change[d].push_back(c);
+            m = std::max(m, c);
+        }
+        worst.push_back({m, i});
+    }
+    std::vector<double> maxc;
+    for (const auto& w : worst) maxc.push_back(w.first);
+    std::printf("  %s: %zu pairs in gamut (%zu skipped); change, %% of axis span, median / p99 (targets 0.5 / 3):\n",
+                set_name, worst.size(), skipped);
+    for (int d = 0; d < kFitDims; ++d)
+        std::printf("    %-16s %.4f / %.3f   max %.3f\n", d < kParamCount ? kParamNames[size_t(d)] : kOcclusionName,
+                    quantile(change[d], 0.5), quantile(change[d], 0.99), quantile(change[d], 1.0));
+    std::printf("    %-16s %.4f / %.3f   max %.3f\n", "max over axes", quantile(maxc, 0.5), quantile(maxc, 0.99),
+                quantile(maxc, 1.0));
+    std::sort(worst.begin(), worst.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
+    for (size_t w = 0; w < std::min(worst_k, worst.size()); ++w) {
+        size_t i = worst[w].second;
+        auto pa = as_array(ra[i]), pb = as_array(rb[i]);
+        std::printf("    worst %zu: %.2f %% at rgb (%.5g, %.5g, %.5g): (", w + 1, worst[w].first, a[3 * i], a[3 * i + 1],
+                    a[3 * i + 2]);
+        for (int d = 0; d < kFitDims; ++d) std::printf("%s%.4g", d ? ", " : "", pa[d]);
+        std::printf(") res %.3f -> (", ra[i].residual_de00);
+        for (int d = 0; d < kFitDims; ++d) std::printf("%s%.4g", d ? ", " : "", pb[d]);
+        std::printf(") res %.3f\n", rb[i].residual_de00);
+    }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) try {
+    std::string path = default_table_path(), method = "both";
+    size_t n = 1000, worst_k = 5;
+    double rel = 1e-3;
+    for (int i = 1; i < argc; ++i) {
+        std::string a = argv[i];
+        auto next = [&]() -> std::string {
+            if (i + 1 >= argc) throw std::invalid_argument(a + " needs a value");
+            return argv[++i];
+        };
+        if (a == "--colours") n = std::stoul(next());
+        else if (a == "--relative") rel = std::stod(next());
+        else if (a == "--method") method = next();
+        else if (a == "--worst") worst_k = std::stoul(next());
+        else if (!a.empty() && a[0] == '-') throw std::invalid_argument("unknown option " + a);
+        else path = a;
+    }
+    if (method != "cache" && method != "flann" && method != "both")
+        throw std::invalid_argument("--method " + method + " is not one of: cache, flann, both");
+    auto table = std::make_shared<const SkinTable>(read_table(path, TableReadOptions{false}));
+    InverterTables tables;
+    tables.forward = std::make_shared<const ForwardMap>(table);
+    const ForwardMap& f = *tables.forward;
+    std::printf("table %s; %zu colours per set, perturbed by %g relative\n", path.c_str(), n, rel);
+
+    std::mt19937_64 orng(33), prng(34);
+    std::uniform_real_distribution<double> O(0.3, 1.0);
+    std::normal_distribution<double> G(0.0, 1.0);
+    auto make_pairs = [&](const std::vector<SkinParams>& tones, std::vector<float>& a, std::vector<float>& b) {
+        a.resize(3 * tones.size());
+        b.resize(3 * tones.size());
+        for (size_t i = 0; i < tones.size(); ++i) {
+            Eigen::Vector3d c = O(orng) * f.color(tones[i]).rgb_linear;
+            Eigen::Vector3d d(G(prng), G(prng), G(prng));
+            d.normalize();
+            for (int k = 0; k < 3; ++k) {
+                a[3 * i + k] = float(c[k]);
+                b[3 * i + k] = float(c[k] * (1 + rel * d[k]));
+            }
+        }
+    };
+    std::vector<float> full_a, full_b, typ_a, typ_b;
+    make_pairs(box_tones(f, n, 31, full_range_box()), full_a, full_b);
+    make_pairs(typical_tones(f, n, 32), typ_a, typ_b);
+
+    InverterSetup setup;
+    setup.table_path = path;
+    tables.inverse = std::make_shared<const InverseMap>(tables.forward, setup.inverse);
+    for (const char* m : {"cache", "flann"}) {
+        if (method != "both" && method != m) continue;
+        setup.method = parse_inverse_method(m);
+        auto inv = make_inverter(setup, tables);
+        std::printf("\n[%s]\n", m);
+        measure(*inv, "full table ranges", full_a, full_b, worst_k);
+        measure(*inv, "typical tones", typ_a, typ_b, worst_k);
+    }
+    return 0;
+} catch (const std::exception& e) {
+    std::fprintf(stderr, "continuity_tool: error: %s\n", e.what());
+    return 1;
+}
