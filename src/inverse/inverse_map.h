@@ -22,9 +22,11 @@
 //      comparison is in the closing note of issue 4, measured with inverse_closure_tool); of
 //      the k neighbours the one of least cost (as in 1) starts an unstaged fit under the same
 //      prior, and the lower final cost wins.
-// Measured on lut/default.h5 (issue 4 note): closure on typical tones median 0.0002 dE00, p99
-// 0.026; o ~ U[0.3, 1]: median |o_est - o| 0.069 against a Bayes floor of 0.058 for RGB input
-// (tools/bench/occlusion_floor_tool), melanin relative error 0.128.
+// Measured on lut/default.h5 (issue 13, inverse_closure_tool): closure on typical tones median
+// 0.0001 dE00, p99 0.002; over the full table ranges and off the typical box p99 <= 0.003
+// (o = 1 and o ~ U[0.3, 1]); o ~ U[0.3, 1] on typical tones: median |o_est - o| 0.070 against
+// a Bayes floor of 0.058 for RGB input (tools/bench/occlusion_floor_tool), melanin relative
+// error 0.131 (0.070 / 0.132 before the closure stage).
 // Output: parameters, occlusion, residual CIEDE2000 between the fitted and the input colour,
 // in_gamut = (input valid and residual < in_gamut_de00), and per-parameter uncertainty (natural
 // units): where the colour has a posterior and the anchored fit holds, the posterior standard

@@ -13,7 +13,7 @@
 //   cache  the RGB-cube cache (cache_batch.h): trilinear lookup, the residual through the float
 //          forward map, the fit only where the cell is untrusted (refine) or the lookup missed.
 //          The cache is <table>.cache when usable for this inverse, else the full default cache
-//          is built (64^3, ~9 s on 2 cores) and saved there for the default options.
+//          is built (64^3 every point, ~2 min on 2 loaded cores) and saved there for the default options.
 //   mlp    the compact network's encoder (weights <table stem>_mlp.bin by default): no fit, no
 //          uncertainties; refine = always starts the table inverse's fit from its output.
 //

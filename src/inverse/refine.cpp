@@ -251,8 +251,13 @@ FitResult refine_fit(const ForwardMap& f, const Eigen::Vector3d& target, const F
         lm(f, bc, target, kAll, kClosureIterationFactor * max_iterations, res, kClosureGainTol, 0.0);
     }
     // The reported cost ranks fits closure first (the closure stage's objective, unscaled):
-    // |dLab|^2 / scale + prior. Callers compare fits of one colour by it.
-    res.cost = (res.lab - target).squaredNorm() / scale + box_prior_cost(b, res.x);
+    // |dLab|^2 / scale + prior, with colour errors below closure_de76 counted as exact, so that
+    // among fits that close, the prior alone chooses (not noise-level differences in closure,
+    // which would make the RGB cache's continuation hop between solution families).
+    // Callers compare fits of one colour by it.
+    const double d2 = (res.lab - target).squaredNorm();
+    const double tol2 = scale < 1 ? prior.closure_de76 * prior.closure_de76 : 0.0;
+    res.cost = std::max(d2 - tol2, 0.0) / scale + box_prior_cost(b, res.x);
     return res;
 }
 

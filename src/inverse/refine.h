@@ -85,8 +85,10 @@ struct FitPrior {
 struct FitResult {
     FitVector x = FitVector::Zero();
     Eigen::Vector3d lab = Eigen::Vector3d::Zero();  // of the fitted colour
-    // Closure first: |Lab - target|^2 / closure_prior_scale + prior_cost(x) (dE^2): of two fits
-    // of a colour, the one that matches it better wins unless they match equally well.
+    // Closure first: max(|Lab - target|^2 - closure_de76^2, 0) / closure_prior_scale +
+    // prior_cost(x) (dE^2): of two fits of a colour, the one that matches it better wins unless
+    // both match within closure_de76; then the prior chooses. (closure_prior_scale 1: the plain
+    // |Lab - target|^2 + prior_cost(x).)
     double cost = 0;
     int iterations = 0;
 };
