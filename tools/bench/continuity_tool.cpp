@@ -1,8 +1,11 @@
 // continuity_tool: is the inverse a continuous function of the colour? (issue 13)
 //
 // usage: continuity_tool [TABLE=lut/default.h5] [--colours N=1000] [--relative E=1e-3]
-//                        [--method cache|flann|both] [--worst K=5]
+//                        [--method cache|flann|both] [--worst K=5] [--fallback-de D]
+//                        [--closure-scale S]
 //
+// --fallback-de, --closure-scale: InverseOptions::fallback_de00, prior.closure_prior_scale (experiments; with method cache a cache for
+// other options is built in memory, ~2 min).
 // Colours: N tones uniform over the full table ranges (warped axes, inverse/typical_tones.h
 // full_range_box, seed 31) and N typical tones (typical_tones, seed 32), each darkened by
 // o ~ U[0.3, 1] (seed 33): colours of the forward map, so in gamut by construction. Each is
@@ -95,7 +98,7 @@ void measure(const Inverter& inv, const char* set_name, const std::vector<float>
 int main(int argc, char** argv) try {
     std::string path = default_table_path(), method = "both";
     size_t n = 1000, worst_k = 5;
-    double rel = 1e-3;
+    double rel = 1e-3, fallback_de = NAN, closure_scale = NAN;
     for (int i = 1; i < argc; ++i) {
         std::string a = argv[i];
         auto next = [&]() -> std::string {
@@ -106,6 +109,8 @@ int main(int argc, char** argv) try {
         else if (a == "--relative") rel = std::stod(next());
         else if (a == "--method") method = next();
         else if (a == "--worst") worst_k = std::stoul(next());
+        else if (a == "--fallback-de") fallback_de = std::stod(next());
+        else if (a == "--closure-scale") closure_scale = std::stod(next());
         else if (!a.empty() && a[0] == '-') throw std::invalid_argument("unknown option " + a);
         else path = a;
     }
@@ -139,6 +144,8 @@ int main(int argc, char** argv) try {
 
     InverterSetup setup;
     setup.table_path = path;
+    if (std::isfinite(fallback_de)) setup.inverse.fallback_de00 = fallback_de;
+    if (std::isfinite(closure_scale)) setup.inverse.prior.closure_prior_scale = closure_scale;
     tables.inverse = std::make_shared<const InverseMap>(tables.forward, setup.inverse);
     for (const char* m : {"cache", "flann"}) {
         if (method != "both" && method != m) continue;

@@ -5,7 +5,7 @@
 //                             [--prior-weights w1,w2,w3,w4,w5] [--iterations N] [--no-staged]
 //                             [--no-uncertainty] [--ramp-dump CSV]
 //                             [--no-oracle] [--no-texture] [--stage-two-de D]
-//                             [--no-closure-stage] [--sets-only]
+//                             [--no-closure-stage] [--closure-scale S] [--sets-only]
 //
 // Held-out tones: random off-grid parameters, uniform in the warped coordinates within the
 // MODEL.md typical-skin ranges (fixed seed), rgb = ForwardMap colour (so closure measures the
@@ -78,6 +78,7 @@ int main(int argc, char** argv) try {
         else if (a == "--stage-two-de") base.prior.stage_two_de76 = std::stod(next());
         else if (a == "--no-texture") texture = false;
         else if (a == "--no-closure-stage") base.prior.closure_prior_scale = 1;
+        else if (a == "--closure-scale") base.prior.closure_prior_scale = std::stod(next());
         else if (a == "--sets-only") sets_only = true;
         else if (a == "--prior-weights") {
             std::string v = next();
