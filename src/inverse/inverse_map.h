@@ -22,9 +22,11 @@
 //      comparison is in the closing note of issue 4, measured with inverse_closure_tool); of
 //      the k neighbours the one of least cost (as in 1) starts an unstaged fit under the same
 //      prior, and the lower final cost wins.
-// Measured on lut/default.h5 (issue 4 note): closure on typical tones median 0.0002 dE00, p99
-// 0.026; o ~ U[0.3, 1]: median |o_est - o| 0.069 against a Bayes floor of 0.058 for RGB input
-// (tools/bench/occlusion_floor_tool), melanin relative error 0.128.
+// Measured on lut/default.h5 (issue 13, inverse_closure_tool): closure on typical tones median
+// 0.0001 dE00, p99 0.002; over the full table ranges and off the typical box p99 <= 0.003
+// (o = 1 and o ~ U[0.3, 1]); o ~ U[0.3, 1] on typical tones: median |o_est - o| 0.070 against
+// a Bayes floor of 0.058 for RGB input (tools/bench/occlusion_floor_tool), melanin relative
+// error 0.131 (0.070 / 0.132 before the closure stage).
 // Output: parameters, occlusion, residual CIEDE2000 between the fitted and the input colour,
 // in_gamut = (input valid and residual < in_gamut_de00), and per-parameter uncertainty (natural
 // units): where the colour has a posterior and the anchored fit holds, the posterior standard
@@ -67,8 +69,9 @@ KnnSpace parse_knn_space(const std::string& name);
 const char* knn_space_name(KnnSpace s);
 
 constexpr double kInvalidResidual = 1000.0;
-// Bumped whenever the inverse's results change for the same options (2: posterior start).
-constexpr int kInverseAlgorithmVersion = 2;  // residual reported for a non-finite input
+// Bumped whenever the inverse's results change for the same options (2: posterior start;
+// 3: closure stage and closure-first cost, refine.h).
+constexpr int kInverseAlgorithmVersion = 3;  // residual reported for a non-finite input
 
 struct InverseOptions {
     KnnSpace knn_space = KnnSpace::chroma;
@@ -78,8 +81,10 @@ struct InverseOptions {
     int max_iterations = 8;  // per stage of the fit (closure p99 0.06 at 12, 0.12 at 6; cost ~linear)
     double in_gamut_de00 = 1.0;
     // When the fit from the start grid leaves more than this (dE00), it is redone from the best
-    // table node and the lower cost kept.
-    double fallback_de00 = 0.3;
+    // table node and the lower cost kept. 0.05 (was 0.3): the closure p99 target of issue 13;
+    // on the test table's full ranges 0.3 leaves closure p99 at 0.06, 0.05 at < 0.05
+    // (tests/inverse/inverse_closure_test.cpp).
+    double fallback_de00 = 0.05;
     bool uncertainty = true;
     double uncertainty_de00 = 1.0;
     // The posterior-mean start (posterior_start.h) and how strongly the fit is anchored to it:
