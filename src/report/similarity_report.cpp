@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numeric>
 
+#include "report/measured_baseline.h"
 #include "report/spectral_metrics.h"
 
 namespace skinspace {
@@ -27,9 +28,65 @@ json metrics_columns(const std::vector<SpectralMetrics>& m) {
     return {{"rms", rms}, {"gfc", gfc}, {"angle_deg", angle}};
 }
 
+// NIR band ratios of one model spectrum per measured spectrum (measured_baseline.h).
+json nir_columns(const MeasuredSpectra& m, const std::vector<std::vector<double>>& model_at,
+                 const std::vector<std::vector<bool>>& use) {
+    std::vector<double> nir(m.size()), red(m.size());
+    for (size_t s = 0; s < m.size(); ++s) {
+        nir[s] = band_ratio(m.wavelength_nm, m.values[s], model_at[s], use[s], kNirBandLoNm, kNirBandHiNm);
+        red[s] = band_ratio(m.wavelength_nm, m.values[s], model_at[s], use[s], kRedEdgeLoNm, kRedEdgeHiNm);
+    }
+    return {{"nir_850_950", nir}, {"nir_750_850", red}};
+}
+
+// The baseline of set k: the mean of every other set of the report; with one set only, the
+// mean of the set's other spectra (leave-one-out), recomputed per spectrum.
+struct Baseline {
+    std::vector<std::vector<double>> spectra;  // per target, table grid, scaled to its Y
+    std::string fit_on;
+};
+
+Baseline baseline_for(const std::vector<MeasuredSet>& sets, size_t k, const std::vector<double>& grid_nm,
+                      const Eigen::MatrixX3d& target_xyz_d65) {
+    Baseline b;
+    const MeasuredSpectra& m = sets[k].spectra;
+    auto scaled = [&](const MeanSpectrum& mean, size_t s) {
+        const double y = mean_spectrum_y_d65(mean), f = target_xyz_d65(Eigen::Index(s), 1) / y;
+        std::vector<double> r(mean.reflectance);
+        for (double& v : r) v *= f;
+        return r;
+    };
+    if (sets.size() > 1) {
+        std::vector<const MeasuredSpectra*> others;
+        std::vector<std::string> labels;
+        for (size_t j = 0; j < sets.size(); ++j)
+            if (j != k) {
+                others.push_back(&sets[j].spectra);
+                labels.push_back(sets[j].label);
+            }
+        const MeanSpectrum mean = mean_measured_spectrum(others, labels, grid_nm);
+        for (size_t s = 0; s < m.size(); ++s) b.spectra.push_back(scaled(mean, s));
+        b.fit_on = "mean of the other sets (";
+        for (size_t j = 0; j < labels.size(); ++j) b.fit_on += (j ? ", " : "") + labels[j];
+        b.fit_on += "), " + std::to_string(mean.spectra) + " spectra";
+    } else {
+        for (size_t s = 0; s < m.size(); ++s) {
+            if (m.size() < 2) {
+                b.spectra.push_back(std::vector<double>(grid_nm.size(), NAN));
+                continue;
+            }
+            const MeanSpectrum mean = mean_measured_spectrum({&m}, {sets[k].label}, grid_nm, {{0, s}});
+            b.spectra.push_back(scaled(mean, s));
+        }
+        b.fit_on = "leave-one-out mean of the same set (only one set given)";
+    }
+    return b;
+}
+
 json metrics_summary(const json& columns) {
     json s;
-    for (const char* k : {"rms", "gfc", "angle_deg"}) s[k] = stats(columns[k].get<std::vector<double>>());
+    for (const char* k : {"rms", "gfc", "angle_deg", "nir_850_950", "nir_750_850"})
+        if (columns.contains(k)) s[k] = stats(columns[k].get<std::vector<double>>());
     return s;
 }
 
@@ -138,7 +195,8 @@ json similarity_report(const ReportTable& t, const InverseMap& inverse, const st
     out["table"] = {{"path", t.path}, {"nodes", table.nodes()}, {"wavelength_nm", table.wavelengths_nm}};
     out["ranges_nm"] = {{"vis", {t_lo, vis_hi}}, {"full", {t_lo, t_hi}}};
     out["sets"] = json::array();
-    for (const MeasuredSet& set : sets) {
+    for (size_t set_index = 0; set_index < sets.size(); ++set_index) {
+        const MeasuredSet& set = sets[set_index];
         const MeasuredSpectra& m = set.spectra;
         const size_t S = m.size();
         std::vector<std::vector<bool>> use_full(S), use_vis(S);
@@ -154,7 +212,9 @@ json similarity_report(const ReportTable& t, const InverseMap& inverse, const st
         std::vector<double> at_nm(m.wavelength_nm);
         for (double& w : at_nm) w = std::clamp(w, t_lo, t_hi);
         const LinearResampler resample(table.wavelengths_nm, at_nm);
-        std::vector<SpectralMetrics> c_vis(S), c_full(S), r_vis(S), r_full(S);
+        const Baseline base = baseline_for(sets, set_index, table.wavelengths_nm, rec.xyz_d65);
+        std::vector<SpectralMetrics> c_vis(S), c_full(S), r_vis(S), r_full(S), b_vis(S), b_full(S);
+        std::vector<std::vector<double>> c_on_m(S), r_on_m(S), b_on_m(S);
         std::vector<std::vector<double>> c_spec(S), r_spec(S);
         json c_params = json::array(), r_params = json::array();
         std::vector<double> occlusion(S), residual(S);
@@ -170,6 +230,12 @@ json similarity_report(const ReportTable& t, const InverseMap& inverse, const st
             c_full[s] = spectral_metrics(m.values[s], c_at, use_full[s]);
             r_vis[s] = spectral_metrics(m.values[s], r_at, use_vis[s]);
             r_full[s] = spectral_metrics(m.values[s], r_at, use_full[s]);
+            const std::vector<double> b_at = resample.apply(base.spectra[s]);
+            b_vis[s] = spectral_metrics(m.values[s], b_at, use_vis[s]);
+            b_full[s] = spectral_metrics(m.values[s], b_at, use_full[s]);
+            c_on_m[s] = c_at;
+            r_on_m[s] = r_at;
+            b_on_m[s] = b_at;
             c_params.push_back(params_json(node_params(table.grid, closest[s])));
             r_params.push_back(params_json(rec.inverse[s].params));
             occlusion[s] = rec.inverse[s].occlusion;
@@ -181,10 +247,19 @@ json similarity_report(const ReportTable& t, const InverseMap& inverse, const st
         json recovered_j = {{"params", r_params},         {"occlusion", occlusion},
                             {"residual_de00", residual},  {"in_gamut", in_gamut},
                             {"vis", metrics_columns(r_vis)}, {"full", metrics_columns(r_full)}};
+        json baseline_j = {{"fit_on", base.fit_on}, {"vis", metrics_columns(b_vis)}, {"full", metrics_columns(b_full)}};
+        for (auto [j, at] : {std::pair<json*, const std::vector<std::vector<double>>*>{&closest_j, &c_on_m},
+                             {&recovered_j, &r_on_m},
+                             {&baseline_j, &b_on_m}})
+        {
+            const json nir = nir_columns(m, *at, use_full);  // kept alive: items() refers to it
+            for (auto& [k, v] : nir.items()) (*j)["full"][k] = v;
+        }
         json summary;
         for (const char* range : {"vis", "full"}) {
             summary["closest"][range] = metrics_summary(closest_j[range]);
             summary["recovered"][range] = metrics_summary(recovered_j[range]);
+            summary["baseline"][range] = metrics_summary(baseline_j[range]);
         }
         std::vector<size_t> order(S);
         std::iota(order.begin(), order.end(), size_t(0));
@@ -214,6 +289,7 @@ json similarity_report(const ReportTable& t, const InverseMap& inverse, const st
                                {"measured_range_nm", {set.measured_min_nm, set.measured_max_nm}},
                                {"closest", closest_j},
                                {"recovered", recovered_j},
+                               {"baseline", baseline_j},
                                {"summary", summary},
                                {"worst", worst},
                                {"notes", m.notes}});

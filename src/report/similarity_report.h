@@ -7,7 +7,12 @@
 //   * closest: the table node whose spectrum has the least RMS to m over the measured bands
 //     inside the table range (380-1000 nm) - the best the table can do spectrally;
 //   * recovered: o * R(p) from m's RGB through the inverse (report_inputs.h) - what a texture
-//     gets.
+//     gets;
+//   * baseline: the "mean measured spectrum" scaled to m's D65 Y (measured_baseline.h) - the
+//     trivial answer the model has to beat. Fitted on the other sets of the report (all of them
+//     pooled); with a single set, on the set's other spectra (leave-one-out). "fit_on" says which.
+// NIR band ratios (model / measured, median over measured bands, measured_baseline.h) in
+// 850-950 nm and 750-850 nm, for all three (in "full"; NaN for a set not measured there).
 // Ranges: "vis" = measured bands in 380-780 nm; "full" = measured bands in the table range,
 // 380-1000 nm (for a set measured only to 700 nm the two coincide). RMS, GFC and spectral angle
 // are given for both.
@@ -16,8 +21,10 @@
 //
 // JSON: "kind": "similarity", "table" {path, nodes, wavelength_nm}, "ranges_nm" {vis, full},
 // "sets" [{label, path, count, names, measured_range_nm, closest {node, params, vis {rms, gfc,
-// angle_deg}, full {...}}, recovered {params, occlusion, residual_de00, in_gamut, vis, full},
-// summary {closest|recovered: {vis|full: {rms|gfc|angle_deg: {median, p95, max, min}}}},
+// angle_deg}, full {rms, gfc, angle_deg, nir_850_950, nir_750_850}}, recovered {params, occlusion,
+// residual_de00, in_gamut, vis, full}, baseline {fit_on, vis, full},
+// summary {closest|recovered|baseline: {vis|full: {rms|gfc|angle_deg[|nir_850_950|nir_750_850]:
+// {median, p95, max, min, ...}}}},
 // worst [{index, name, wavelength_nm, measured, measured_mask, recovered, closest}]}].
 // params are [melanin, eumelanin_ratio, blood, oxygenation, thickness_um].
 //

@@ -202,18 +202,29 @@ def render_similarity(r):
             f"vis = {rv[0]:g}-{rv[1]:g} nm, full = measured range within {rf[0]:g}-{rf[1]:g} nm.</p>"]
     rows = []
     for s in sets:
-        for which in ("closest", "recovered"):
+        for which in ("closest", "recovered", "baseline"):
+            if which not in s["summary"]:
+                continue
             row = [s["label"], which]
             for rng in ("vis", "full"):
                 sm = s["summary"][which][rng]
                 row += [f"{num(sm['rms']['median'])} / {num(sm['rms']['p95'])}",
                         f"{num(sm['gfc']['median'], 5)} / {num(sm['gfc']['min'], 5)}",
                         f"{num(sm['angle_deg']['median'])} / {num(sm['angle_deg']['p95'])}"]
+            full = s["summary"][which]["full"]
+            for key in ("nir_750_850", "nir_850_950"):
+                row.append(num(full[key]["median"]) if key in full else "-")
             rows.append(row)
     body.append("<h2>Summary</h2>")
     body.append(table_html(["set", "model spectrum", "RMS vis (median / p95)", "GFC vis (median / min)",
                             "angle vis deg (median / p95)", "RMS full (median / p95)", "GFC full (median / min)",
-                            "angle full deg (median / p95)"], rows))
+                            "angle full deg (median / p95)", "model / measured 750-850 nm (median)",
+                            "model / measured 850-950 nm (median)"], rows))
+    fit_on = "; ".join(f"{esc(s['label'])}: {esc(s['baseline']['fit_on'])}" for s in sets if "baseline" in s)
+    if fit_on:
+        body.append(f"<p><b>baseline</b> = the mean measured spectrum scaled to each target's D65 Y (the trivial "
+                    f"answer the model has to beat), fitted on: {fit_on}. Model / measured = median ratio over the "
+                    "measured bands in the range (1 = right level; - = not measured there).</p>")
     fig, axes = plt.subplots(2, 3, figsize=(14, 7.5))
     for col, (key, label) in enumerate(METRICS):
         for row, rng in enumerate(("vis", "full")):
