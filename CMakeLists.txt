@@ -118,11 +118,13 @@ skinspace_stage(inverse DEPS skinspace_forward skinspace_mlp lz4 OpenMP::OpenMP_
 skinspace_stage(image DEPS skinspace_inverse PkgConfig::OPENEXR PkgConfig::OIIO OpenMP::OpenMP_CXX)
 find_package(nlohmann_json 3 REQUIRED)
 skinspace_stage(report DEPS skinspace_inverse nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX)
+# Model calibration against measured spectra (issue 14): white walks + reweighting + fits.
+skinspace_stage(calibrate DEPS skinspace_bake skinspace_report)
 
 # Everything: skinspace::skinspace.
 add_library(skinspace INTERFACE)
 add_library(skinspace::skinspace ALIAS skinspace)
-target_link_libraries(skinspace INTERFACE skinspace_image skinspace_report skinspace_bake)
+target_link_libraries(skinspace INTERFACE skinspace_image skinspace_report skinspace_bake skinspace_calibrate)
 
 file(GLOB cli_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tools/skinspace/*.cpp)
 add_executable(skinspace_cli ${cli_srcs})

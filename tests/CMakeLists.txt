@@ -40,6 +40,7 @@ skinspace_tests(mlp skinspace_image skinspace_bake)  # the slow test renders the
 skinspace_tests(image skinspace_image skinspace_bake)
 skinspace_tests(report skinspace_report skinspace_bake)
 skinspace_tests(cli skinspace_image skinspace_bake)
+skinspace_tests(calibrate skinspace_calibrate)
 foreach(t test_cli test_mlp test_report slowtest_report)
   if(TARGET ${t})
     add_dependencies(${t} skinspace_cli)

@@ -8,7 +8,7 @@ _skinspace() {
     COMPREPLY=()
     cur="${COMP_WORDS[COMP_CWORD]}"
     prev="${COMP_WORDS[COMP_CWORD-1]}"
-    local commands="color absorption simulate bake merge info forward invert build-cache reconstruct edit demo report train-mlp help"
+    local commands="color absorption simulate bake merge info forward invert build-cache reconstruct edit demo report train-mlp calibrate help"
     cmd=""
     for ((i = 1; i < COMP_CWORD; i++)); do
         if [[ "${COMP_WORDS[i]}" != -* ]]; then cmd="${COMP_WORDS[i]}"; break; fi
@@ -33,6 +33,7 @@ _skinspace() {
         demo) opts="-o --output --table --size --seed --method --previews -q --quiet" ;;
         report) opts="--table --spectra --maps -o --output -q --quiet" ;;
         train-mlp) opts="--table -o --output --seed --samples --typical-fraction --encoder-hidden --decoder-hidden --decoder-epochs --encoder-epochs --batch --learning-rate --min-occlusion --color-weight --w-param --w-cycle --w-smooth --smooth-step -q --quiet" ;;
+        calibrate) opts="--spectra --report-on --config -o --output --folds --bootstrap --walks --min-bands --no-effects -q --quiet" ;;
         help) COMPREPLY=($(compgen -W "$commands" -- "$cur")); return ;;
     esac
     case "$prev" in

@@ -19,5 +19,6 @@ void add_edit_command(CLI::App& app);
 void add_demo_command(CLI::App& app);
 void add_report_command(CLI::App& app);
 void add_train_mlp_command(CLI::App& app);
+void add_calibrate_command(CLI::App& app);  // cmd_calibrate.cpp
 
 }  // namespace skinspace::cli

@@ -31,6 +31,7 @@ int main(int argc, char** argv) {
     skinspace::cli::add_demo_command(app);
     skinspace::cli::add_report_command(app);
     skinspace::cli::add_train_mlp_command(app);
+    skinspace::cli::add_calibrate_command(app);
     if (argc >= 2 && std::string(argv[1]) == "help") return skinspace::cli::run_help(app, argc, argv);
     try {
         app.parse(argc, argv);
