@@ -39,7 +39,8 @@ std::string row(const char* model, const SetFigures& s) {
 }
 
 // The base TOML with the constants replaced and table paths made relative to the output.
-std::string rewrite_toml(const ModelConfig& base, const Constants& k, const Constants& sd, const std::string& fit_on,
+std::string rewrite_toml(const ModelConfig& base, const Constants& k, const Constants& sd,
+                         const std::array<bool, kConstantCount>& free, const std::string& fit_on,
                          const std::string& output, const std::string& header) {
     const ModelConfig c = with_constants(base, k);
     const fs::path base_dir = fs::absolute(fs::path(base.source_path)).parent_path();
@@ -63,7 +64,7 @@ std::string rewrite_toml(const ModelConfig& base, const Constants& k, const Cons
         const std::string trimmed = line.substr(0, line.find(" ="));
         bool done = false;
         for (const Key& key : keys) {
-            if (section != key.section || trimmed != key.key) continue;
+            if (section != key.section || trimmed != key.key || !free[size_t(key.constant)]) continue;
             const size_t u = line.find("unit = \"");
             const std::string unit = u == std::string::npos ? "1" : line.substr(u + 8, line.find('"', u + 8) - u - 8);
             const ConstantSpec& spec = kConstantSpecs[size_t(key.constant)];
@@ -202,7 +203,7 @@ CalibrationOutcome run_calibration(const CalibrateOptions& o) {
     std::istringstream lines(r.summary);
     for (std::string l; std::getline(lines, l);) header += "#   " + l + "\n";
     header += "#\n";
-    r.toml = rewrite_toml(base, r.fitted, r.sd, fit_on, o.output, header);
+    r.toml = rewrite_toml(base, r.fitted, r.sd, o.free, fit_on, o.output, header);
     return r;
 }
 
