@@ -198,6 +198,23 @@ CalibrationOutcome run_calibration(const CalibrateOptions& o) {
     t << row("base", r.fit_base) << row("calibrated", r.fit_calibrated);
     t << row("base", r.cv_base.back()) << row("calibrated", r.cv_calibrated.back());
     for (size_t h = 0; h < r.held_base.size(); ++h) t << row("base", r.held_base[h]) << row("calibrated", r.held_calibrated[h]);
+    // Where real skin lands in each model: the fitted per-spectrum parameters (what an RGB
+    // inverse's prior over the parameters should cover for that model).
+    const char* pnames[kSpectrumParams] = {"melanin", "eumelanin_ratio", "blood", "oxygenation", "thickness_um",
+                                           "occlusion"};
+    t << "\nfitted per-spectrum parameters on the fit set, median [p5, p95]\n";
+    for (const auto& [label, params] : {std::pair<const char*, const std::vector<SpectrumParams>*>{"base", &base_params},
+                                        {"calibrated", &full.params}}) {
+        t << label << ":";
+        for (int q = 0; q < kSpectrumParams; ++q) {
+            std::vector<double> v;
+            for (const SpectrumParams& p : *params) v.push_back(p[size_t(q)]);
+            char b[128];
+            std::snprintf(b, sizeof b, " %s %.3g [%.3g, %.3g]", pnames[q], quantile(v, 0.5), quantile(v, 0.05),
+                          quantile(v, 0.95));
+            t << b << (q + 1 < kSpectrumParams ? ";" : "\n");
+        }
+    }
     r.summary = t.str();
     std::string header = "# Calibrated by `skinspace calibrate` (src/calibrate; config/CALIBRATION.md).\n";
     std::istringstream lines(r.summary);

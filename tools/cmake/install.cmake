@@ -23,7 +23,7 @@ install(FILES ${PROJECT_BINARY_DIR}/skinspaceConfig.cmake ${PROJECT_BINARY_DIR}/
 
 # pkg-config: the stage archives in link order and what they need (for Makefile users).
 set(pc_libs "")
-foreach(s image report inverse mlp forward bake table mc color physics config core)
+foreach(s calibrate image report inverse mlp forward bake table mc color physics config core)
   string(APPEND pc_libs " -lskinspace_${s}")
 endforeach()
 set(pc_extra "")
