@@ -40,7 +40,7 @@ FitSpectra concat(const std::vector<FitSpectra>& sets);
 FitSpectra subset(const FitSpectra& s, const std::vector<size_t>& index);
 
 struct CalibrationFitOptions {
-    std::array<bool, kConstantCount> free{true, true, true, true, true};
+    std::array<bool, kConstantCount> free{true, true, true, true, true, true};
     int max_iterations = 400;
     double relative_tolerance = 1e-9;  // stop when the cost falls by less than this share
 };

@@ -54,7 +54,9 @@ std::string rewrite_toml(const ModelConfig& base, const Constants& k, const Cons
                         {"baseline", "exponent", c.baseline.exponent, kBaselineExponent},
                         {"water", "volume_fraction", c.water_volume_fraction, kWaterFraction},
                         {"scattering", "reduced_at_reference", c.mu_s_reduced_ref_per_cm, kScatteringA500},
-                        {"scattering", "mie_exponent", c.mie_exponent, kMieExponent}};
+                        {"scattering", "mie_exponent", c.mie_exponent, kMieExponent},
+                        {"eumelanin", "coefficient", c.eumelanin.coefficient_per_cm, kEumelaninExponent},
+                        {"eumelanin", "exponent", c.eumelanin.exponent, kEumelaninExponent}};
     std::istringstream in(base.source_text);
     std::ostringstream out;
     out << header;

@@ -39,7 +39,9 @@ struct CalibrateOptions {
     // reflectance is invariant under mu_s -> k mu_s, mu_a -> k mu_a, t -> t / k, and melanin,
     // blood and thickness are free per spectrum, so it trades exactly against baseline and
     // water (config/CALIBRATION.md); its spectral shape (Mie exponent) is identifiable.
-    std::array<bool, kConstantCount> free{true, true, true, false, true};
+    // eumelanin_exponent: fixed by default; freed, NIST half A drives it to its -5 bound and every
+    // spectrum to eumelanin_ratio 1 (was 0.001) for 0.0002 less RMS (config/CALIBRATION.md).
+    std::array<bool, kConstantCount> free{true, true, true, false, true, false};
     bool progress = true;                // one line per stage on stderr
 };
 

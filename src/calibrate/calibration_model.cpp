@@ -21,11 +21,14 @@ const std::array<ConstantSpec, kConstantCount> kConstantSpecs = {{
     {"mie_exponent", "1", -1.5, 0.0,
      "Jacques 2013: Mie power b_Mie 0.56 (skin, dermis), 0.69 (epidermis), 0.3-1.5 across soft tissue; "
      "paper 0.22"},
+    {"eumelanin_exponent", "1", -5.0, -2.5,
+     "Jacques 1998 (OMLC melanin summary): eumelanin -3.33, pheomelanin -4.75; bounds span both and "
+     "flatter; value at 500 nm kept"},
 }};
 
 Constants constants_of(const ModelConfig& c) {
     return {c.baseline.coefficient_per_cm * std::pow(700.0, c.baseline.exponent), c.baseline.exponent,
-            c.water_volume_fraction, c.mu_s_reduced_ref_per_cm, c.mie_exponent};
+            c.water_volume_fraction, c.mu_s_reduced_ref_per_cm, c.mie_exponent, c.eumelanin.exponent};
 }
 
 ModelConfig with_constants(ModelConfig c, const Constants& k) {
@@ -34,6 +37,9 @@ ModelConfig with_constants(ModelConfig c, const Constants& k) {
     c.water_volume_fraction = k[kWaterFraction];
     c.mu_s_reduced_ref_per_cm = k[kScatteringA500];
     c.mie_exponent = k[kMieExponent];
+    // Same absorption at 500 nm, new power.
+    c.eumelanin.coefficient_per_cm *= std::pow(500.0, c.eumelanin.exponent - k[kEumelaninExponent]);
+    c.eumelanin.exponent = k[kEumelaninExponent];
     return c;
 }
 
@@ -44,7 +50,7 @@ double reduced_scattering_per_cm(const ModelConfig& c, const Constants& k, doubl
 }
 
 CalibrationModel::CalibrationModel(const ModelConfig& base, std::vector<double> wl, const LutOptions& lut)
-    : m_base(base), m_wl(std::move(wl)) {
+    : m_base(base), m_wl(std::move(wl)), m_eu_exponent(base.eumelanin.exponent) {
     ModelConfig water_cfg = base;
     water_cfg.water_enabled = true;
     water_cfg.water_volume_fraction = 1.0;
@@ -92,7 +98,8 @@ void CalibrationModel::spectrum(const SpectrumParams& p, const Constants& k, dou
         const double l = m_wl[i];
         const double base = k[kBaseline700] * std::pow(l / 700.0, k[kBaselineExponent]);
         const double water = k[kWaterFraction] * m_water_pure[i];
-        const double epi = vm * (phi * m_eu[i] + (1 - phi) * m_pheo[i]) + (1 - vm) * (m_car_e[i] + base) + water;
+        const double eu = m_eu[i] * std::pow(l / 500.0, k[kEumelaninExponent] - m_eu_exponent);
+        const double epi = vm * (phi * eu + (1 - phi) * m_pheo[i]) + (1 - vm) * (m_car_e[i] + base) + water;
         const double derm = vb * ((1 - s) * m_hb[i] + s * m_hbo2[i] + m_bili[i] + m_car_d[i]) + (1 - vb) * base + water;
         const double scale = reduced_scattering_per_cm(m_base, k, l) / m_mus_r_base[i];
         out[i] = o * m_lut[i]->read(epi, derm, t, scale);

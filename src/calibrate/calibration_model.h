@@ -12,6 +12,10 @@
 //   scattering_reduced_500nm_per_cm, mie_exponent: mu_s'(l) = a' (0.48 (l/500)^-4 + 0.52
 //                          (l/500)^mie); g unchanged, so it is a length rescale of the walks
 //                          (reflectance_lut.h).
+//   eumelanin_exponent     the power of eumelanin's absorption spectrum, its value at 500 nm kept
+//                          (the magnitude is degenerate with each spectrum's melanin fraction):
+//                          spectral fits of the paper's model put measured skin at
+//                          eumelanin_ratio 0.001, i.e. they want a steeper melanin spectrum.
 // Fixed: melanin and haemoglobin spectra (chromophores each spectrum carries), carotene and
 // bilirubin (their bands are below 500 nm and weak at the model's concentrations), g, n.
 // Each constant's bounds and their literature source are in kConstantSpecs (and in the TOML).
@@ -29,8 +33,15 @@
 
 namespace skinspace {
 
-constexpr int kConstantCount = 5;
-enum ConstantIndex { kBaseline700 = 0, kBaselineExponent, kWaterFraction, kScatteringA500, kMieExponent };
+constexpr int kConstantCount = 6;
+enum ConstantIndex {
+    kBaseline700 = 0,
+    kBaselineExponent,
+    kWaterFraction,
+    kScatteringA500,
+    kMieExponent,
+    kEumelaninExponent
+};
 
 struct ConstantSpec {
     const char* name;
@@ -69,6 +80,7 @@ private:
     ModelConfig m_base;
     std::vector<double> m_wl;
     // Per wavelength: chromophore absorptions [cm^-1] and the base model's mu_s'.
+    double m_eu_exponent = 0;  // of the base config
     std::vector<double> m_eu, m_pheo, m_hb, m_hbo2, m_bili, m_car_e, m_car_d, m_water_pure, m_mus_r_base;
     std::vector<std::unique_ptr<ReflectanceLut>> m_lut;
 };

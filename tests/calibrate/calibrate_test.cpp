@@ -94,7 +94,7 @@ TEST(Calibrate, RecoversKnownConstantsFromSyntheticSpectraWithinTheirUncertainty
     const CalibrationModel model(paper(), wl, lut(600));
     // Scattering magnitude at the paper's value: it is not identifiable (calibrate_run.h) and
     // stays fixed.
-    const Constants truth = {0.6, -2.0, 0.6, 36.4, -0.8};
+    const Constants truth = {0.6, -2.0, 0.6, 36.4, -0.8, -3.8};
     std::mt19937_64 rng(5);
     std::uniform_real_distribution<double> u(0, 1);
     std::normal_distribution<double> noise(0, 0.002);
@@ -108,7 +108,7 @@ TEST(Calibrate, RecoversKnownConstantsFromSyntheticSpectraWithinTheirUncertainty
         data.values.push_back(r);
     }
     CalibrationFitOptions fo;
-    fo.free = CalibrateOptions{}.free;
+    fo.free = {true, true, true, false, true, true};  // every identifiable constant, eumelanin's too
     const CalibrationFit fit = fit_joint(model, data, constants_of(paper()), fo);
     const Bootstrap boot = bootstrap_constants(model, data, fit, 8, 3, fo);
     EXPECT_EQ(fit.constants[kScatteringA500], 36.4);
@@ -140,7 +140,7 @@ TEST(Calibrate, SameInputsWriteTheSameTomlWhichLoadsWithConstantsInsideBounds) {
     std::vector<std::vector<double>> spectra;
     for (int s = 0; s < 6; ++s)
         spectra.push_back(model.spectrum({0.01 + 0.03 * s, 0.7, 0.01 + 0.004 * s, 0.75, 60.0 + 20 * s, 1.0},
-                                         {0.5, -2.5, 0.65, 36.4, -0.5}));
+                                         {0.5, -2.5, 0.65, 36.4, -0.5, -3.33}));
     CalibrateOptions o;
     o.spectra = {write_csv(dir, "synthetic.csv", wl, spectra)};
     o.output = dir.file("fitted.toml");
