@@ -34,13 +34,13 @@ skinspace_tests(color skinspace_color)
 skinspace_tests(mc skinspace_mc)
 skinspace_tests(table skinspace_bake)  # table_io_test bakes its tiny tables
 skinspace_tests(bake skinspace_bake)
+skinspace_tests(calibrate skinspace_calibrate)
 skinspace_tests(forward skinspace_forward skinspace_bake)
 skinspace_tests(inverse skinspace_inverse skinspace_bake)  # fixtures bake tiny tables
 skinspace_tests(mlp skinspace_image skinspace_bake)  # the slow test renders the demo face
 skinspace_tests(image skinspace_image skinspace_bake)
 skinspace_tests(report skinspace_report skinspace_bake)
 skinspace_tests(cli skinspace_image skinspace_bake)
-skinspace_tests(calibrate skinspace_calibrate)
 foreach(t test_cli test_mlp test_report slowtest_report)
   if(TARGET ${t})
     add_dependencies(${t} skinspace_cli)
