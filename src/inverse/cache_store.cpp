@@ -29,7 +29,7 @@ RgbCache load_or_build_full_cache(const InverseMap& inverse, const std::string& 
     std::string why = "the inverse options differ from the defaults";
     if (shared)
         if (auto c = load_usable_cache(inverse, p, why)) return std::move(*c);
-    std::fprintf(stderr, "skinspace: note: RGB cache '%s': %s; building it (64^3, about 10 s)\n", p.c_str(),
+    std::fprintf(stderr, "skinspace: note: RGB cache '%s': %s; building it (64^3, about 2-3 min on 2 cores)\n", p.c_str(),
                  why.c_str());
     RgbCacheOptions o;
     o.progress = progress;

@@ -15,10 +15,11 @@ namespace skinspace {
 std::optional<RgbCache> load_usable_cache(const InverseMap& inverse, const std::string& path, std::string& why);
 
 // Loads <table>.cache (cache_path_for; table_path "" = the default table) when
-// load_usable_cache takes it; otherwise builds the full default cache (64^3, ~9 s on 2 cores
-// for lut/default.h5) and, for the default inverse options only, saves it there atomically
-// when the directory is writable (a note on stderr says which). A cache solved under other
-// options is kept in memory, so that it never replaces the shared one.
+// load_usable_cache takes it; otherwise builds the full default cache (64^3, ~2.4 min on 2
+// cores for lut/default.h5: every lattice point is solved, off-gamut ones by projection) and,
+// for the default inverse options only, saves it there atomically when the directory is
+// writable (a note on stderr says which). A cache solved under other options is kept in
+// memory, so that it never replaces the shared one.
 RgbCache load_or_build_full_cache(const InverseMap& inverse, const std::string& table_path, bool progress);
 
 }  // namespace skinspace
