@@ -45,6 +45,60 @@ struct ResidualHistogram {
     }
 };
 
+// The input's conversion to the working space, through one 256-entry table per channel for
+// 8-bit files when the OCIO transform is per channel (sRGB - Texture -> linear, the common
+// case): OCIO itself fills the tables (the 256 codes, as greys) and the tables are checked
+// against OCIO on 4096 random 8-bit colours before use, so a transform that mixes channels (a
+// matrix) keeps the OCIO path. 27 Mpx: a table read per channel instead of OCIO's per-pixel
+// processing (0.9 s on 2 cores).
+class StripConverter {
+public:
+    StripConverter(const InputColorConverter& convert, int integer_bits) : m_convert(convert) {
+        if (integer_bits != 8 || convert.identity()) return;
+        std::vector<float> grey(3 * 256);
+        for (int v = 0; v < 256; ++v)
+            for (int c = 0; c < 3; ++c) grey[3 * size_t(v) + size_t(c)] = float(v) / 255.0f;
+        convert.to_working(grey.data(), 256);
+        for (int v = 0; v < 256; ++v)
+            for (int c = 0; c < 3; ++c) m_table[size_t(c)][size_t(v)] = grey[3 * size_t(v) + size_t(c)];
+        constexpr size_t kChecks = 4096;
+        std::vector<float> probe(3 * kChecks), via_table(3 * kChecks);
+        uint64_t x = 0x9E3779B97F4A7C15ull;  // splitmix-style fixed sequence: deterministic
+        for (size_t i = 0; i < 3 * kChecks; ++i) {
+            x += 0x9E3779B97F4A7C15ull;
+            uint64_t z = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+            probe[i] = float((z ^ (z >> 31)) & 255u) / 255.0f;
+        }
+        via_table = probe;
+        m_lut = true;
+        apply_table(via_table.data(), kChecks);
+        convert.to_working(probe.data(), kChecks);
+        for (size_t i = 0; i < 3 * kChecks; ++i)
+            if (!(std::abs(probe[i] - via_table[i]) <= 1e-6f + 1e-5f * std::abs(probe[i]))) {
+                m_lut = false;
+                break;
+            }
+    }
+    void to_working(float* rgb, size_t n) const {
+        if (m_lut) apply_table(rgb, n);
+        else m_convert.to_working(rgb, n);
+    }
+
+private:
+    void apply_table(float* rgb, size_t n) const {
+#pragma omp parallel for schedule(static)
+        for (long i = 0; i < long(3 * n); ++i) {
+            // 8-bit readers give code / 255 exactly; the nearest code picks the entry.
+            const float v = rgb[i] * 255.0f;
+            const int code = int(std::clamp(v, 0.0f, 255.0f) + 0.5f);
+            rgb[i] = m_table[size_t(i % 3)][size_t(code)];
+        }
+    }
+    const InputColorConverter& m_convert;
+    bool m_lut = false;
+    std::array<std::array<float, 256>, 3> m_table{};
+};
+
 // Writes one strip at a time on its own thread (the EXR writer is used by one thread at a time:
 // wait() before the next start()). A failure is rethrown by wait(); the destructor waits, so
 // an exception in the caller never leaves a thread writing into freed planes.
@@ -104,6 +158,7 @@ TextureInvertSummary invert_texture(const Inverter& inverter, const std::string&
     const InputColorConverter convert(input, options.color_space, options.ocio_config, reader->default_color_space(),
                                       &s.color_warning);
     s.source_color_space = convert.source_name();
+    const StripConverter strip_convert(convert, reader->integer_bits());
 
     std::vector<float> mask;
     if (!options.mask_path.empty()) mask = read_skin_mask(options.mask_path, width, height);
@@ -179,7 +234,7 @@ TextureInvertSummary invert_texture(const Inverter& inverter, const std::string&
         auto t0 = clock::now();
         reader->read_rows(row0, rows, rgb.data());
         auto t1 = clock::now();
-        convert.to_working(rgb.data(), n);
+        strip_convert.to_working(rgb.data(), n);
         auto t2 = clock::now();
         // Pixels to invert: all of them without a mask (no copy), else the masked-in ones.
         size_t m = n;
@@ -275,6 +330,7 @@ ExposureHistogram texture_exposure_histogram(const GamutCeiling& ceiling, const 
     const int width = reader->width(), height = reader->height();
     const InputColorConverter convert(input, options.color_space, options.ocio_config, reader->default_color_space(),
                                       nullptr);
+    const StripConverter strip_convert(convert, reader->integer_bits());
     std::vector<float> mask;
     if (!options.mask_path.empty()) mask = read_skin_mask(options.mask_path, width, height);
     // Larger strips than the inverse's: nothing but the colours is kept per pixel.
@@ -285,7 +341,7 @@ ExposureHistogram texture_exposure_histogram(const GamutCeiling& ceiling, const 
         const int rows = std::min(strip, height - row0);
         const size_t n = size_t(rows) * size_t(width);
         reader->read_rows(row0, rows, rgb.data());
-        convert.to_working(rgb.data(), n);
+        strip_convert.to_working(rgb.data(), n);
         size_t m = n;
         if (!mask.empty()) {
             m = 0;  // compact the masked-in colours to the front

@@ -74,7 +74,7 @@ InverseMap::InverseMap(std::shared_ptr<const ForwardMap> forward, InverseOptions
     if (!m_options.prior.fit_occlusion || m_options.knn_space == KnnSpace::chroma)
         m_options.occlusion_levels = {1.0};
     const SkinTable& t = m_forward->table();
-    size_t n = t.nodes(), L = m_options.occlusion_levels.size();
+    const size_t n = t.nodes();
     m_node_u.resize(n);
     for (size_t node = 0; node < n; ++node) {
         size_t rest = node;
@@ -85,7 +85,6 @@ InverseMap::InverseMap(std::shared_ptr<const ForwardMap> forward, InverseOptions
             m_node_u[node][d] = m_forward->u_min(d) + (m_forward->u_max(d) - m_forward->u_min(d)) * double(i) / (nd - 1);
         }
     }
-    std::vector<float> pts(3 * n * L);
     m_node_ln_mean.resize(n);
     m_node_value.resize(kParamCount * n);
     for (size_t node = 0; node < n; ++node) {
@@ -95,12 +94,8 @@ InverseMap::InverseMap(std::shared_ptr<const ForwardMap> forward, InverseOptions
     for (size_t node = 0; node < n; ++node) {
         Eigen::Vector3d rgb(t.rgb_linear[3 * node], t.rgb_linear[3 * node + 1], t.rgb_linear[3 * node + 2]);
         m_node_ln_mean[node] = float(rgb.cwiseMax(kLogFloor).array().log().mean());
-        for (size_t j = 0; j < L; ++j) {
-            Eigen::Vector3f f = feature(m_options.occlusion_levels[j] * rgb);
-            for (int c = 0; c < 3; ++c) pts[3 * (node * L + j) + c] = f[c];
-        }
     }
-    m_index_points = std::move(pts);  // the index: on first use (index())
+    // The index's points (a feature per node and occlusion level): on first use (index()).
 
     // Start grid: melanin x blood at the prior's centre for the other three, indexed by
     // chromaticity (ln RGB minus its mean), so the start of the staged fit is found by the
@@ -128,8 +123,17 @@ InverseMap::InverseMap(std::shared_ptr<const ForwardMap> forward, InverseOptions
 
 const KnnIndex& InverseMap::index() const {
     std::call_once(m_index_once, [this] {
-        m_index = std::make_unique<KnnIndex>(std::move(m_index_points));
-        m_index_points = {};
+        const SkinTable& t = m_forward->table();
+        const size_t n = t.nodes(), L = m_options.occlusion_levels.size();
+        std::vector<float> pts(3 * n * L);
+        for (size_t node = 0; node < n; ++node) {
+            const Eigen::Vector3d rgb(t.rgb_linear[3 * node], t.rgb_linear[3 * node + 1], t.rgb_linear[3 * node + 2]);
+            for (size_t j = 0; j < L; ++j) {
+                const Eigen::Vector3f f = feature(m_options.occlusion_levels[j] * rgb);
+                for (int c = 0; c < 3; ++c) pts[3 * (node * L + j) + c] = f[c];
+            }
+        }
+        m_index = std::make_unique<KnnIndex>(std::move(pts));
     });
     return *m_index;
 }

@@ -169,7 +169,6 @@ private:
     uint64_t m_identity = 0;
     const PosteriorStart* posterior() const;  // null when options.posterior.enabled is off
     mutable std::once_flag m_index_once, m_posterior_once;
-    mutable std::vector<float> m_index_points;  // the index's points until it is built
     mutable std::unique_ptr<KnnIndex> m_index;
     mutable std::unique_ptr<PosteriorStart> m_posterior;
     std::vector<WarpedParams> m_node_u;  // warped coordinates per node

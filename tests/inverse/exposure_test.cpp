@@ -79,10 +79,18 @@ TEST(GamutCeiling, LawsOnTheTestCache) {
     const GamutCeiling ceiling(cache, inverse.options().in_gamut_de00);
     const ForwardMap& f = inverse.forward();
 
-    // Bad colours and hues the model does not make are unreachable.
+    // Bad colours have no ceiling; hues the model does not make have none, or one only far down
+    // (near black CIEDE2000 tolerates any hue), which the histogram counts as unreachable.
     const float zero[3] = {0, 0.2f, 0.1f}, neg[3] = {-1, 0.2f, 0.1f}, nan[3] = {std::nanf(""), 0.2f, 0.1f};
+    for (const float* c : {zero, neg, nan}) EXPECT_TRUE(std::isnan(ceiling.max_gain(c)));
     const float grey[3] = {0.3f, 0.3f, 0.3f}, green[3] = {0.05f, 0.6f, 0.05f};
-    for (const float* c : {zero, neg, nan, grey, green}) EXPECT_TRUE(std::isnan(ceiling.max_gain(c)));
+    for (const float* c : {grey, green}) {
+        const float k = ceiling.max_gain(c);
+        EXPECT_TRUE(std::isnan(k) || k < kMinAutoGain) << c[0] << "," << c[1] << "," << c[2] << ": " << k;
+        ExposureHistogram h;
+        h.add(k);
+        EXPECT_EQ(h.unreachable(), 1u);
+    }
 
     // A gain k moves the colour's log brightness by ln k and leaves its chromaticity:
     // max_gain(k c) = max_gain(c) / k exactly (up to float rounding of the logarithms).
