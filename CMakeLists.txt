@@ -94,6 +94,11 @@ skinspace_stage(color DEPS skinspace_core PkgConfig::OCIO Eigen3::Eigen)
 set_source_files_properties(src/color/ciede2000_batch.cpp PROPERTIES
   COMPILE_OPTIONS "-fopenmp-simd;-fno-math-errno")
 skinspace_stage(mc DEPS skinspace_core OpenMP::OpenMP_CXX)
+# The white walk kernel vectorises over walks (`#pragma omp simd`; no errno branch of sqrt; no
+# trapping FP, without which AVX2 cannot if-convert the selects);
+# without FMA contraction every target clone (AVX-512, AVX2, baseline) gives the same bits.
+set_source_files_properties(src/mc/white_lanes.cpp PROPERTIES
+  COMPILE_OPTIONS "-fopenmp-simd;-fno-math-errno;-fno-trapping-math;-ffp-contract=off")
 # The table format (grid, table, table I/O, identity): core + HDF5 only, so a reader of tables
 # links no Monte Carlo, OCIO or MPI.
 skinspace_stage(table DEPS skinspace_core ${HDF5_CXX_LIBRARIES})

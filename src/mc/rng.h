@@ -46,6 +46,11 @@ public:
         return result;
     }
 
+    // The four state words (to run the same generator on a structure-of-arrays state).
+    void state(uint64_t out[4]) const {
+        for (int i = 0; i < 4; ++i) out[i] = m_s[i];
+    }
+
     // Uniform in [0, 1) with 53 random bits (the low bits of xoshiro256+ are weak; they are
     // discarded by the shift).
     double uniform() { return static_cast<double>(next_u64() >> 11) * 0x1.0p-53; }
