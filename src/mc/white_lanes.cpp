@@ -47,14 +47,16 @@ void trace_white_batch(const WhiteRun& run, uint64_t seed, uint64_t stream, uint
     const double l_roulette_step = mu_min > 0 ? std::log(1.0 / kRouletteSurvival) / mu_min : kInf;
     // Henyey-Greenstein inversion constants (HgSampler's form, branch-free).
     const bool iso = std::abs(m.g) < 1e-6;
-    const double g = iso ? 0.5 : m.g;  // any g: the isotropic lanes select 1 - 2u below
+    const double g = iso ? 0.5 : m.g;  // unused when isotropic
     const double hg_a = 1.0 + g * g, hg_b = 1.0 - g * g, hg_c = 1.0 - g, hg_d = 2.0 * g, hg_e = 0.5 / g;
 
     alignas(64) double z[L], uz[L], w[L], s[L], total[L], l_roulette[L];
-    alignas(64) double zlo[L], inv[L], seg[L];
+    alignas(64) double zlo[L], zhi[L], inv[L], seg[L];
     alignas(64) uint64_t s0[L], s1[L], s2[L], s3[L], events[L];
     alignas(64) int64_t act[L], need_new[L], hit[L], past[L], dead[L], flag[L];
     std::vector<double> part(K * L, 0.0);  // [k * L + l]: path of lane l's walk at depth < t_k
+    std::vector<double> full(K * L, 0.0);  // [k * L + l]: difference array of whole segments
+    const double t_max = t[K - 1];
 
     for (int l = 0; l < L; ++l) {
         const Rng r(seed, stream, batch * L + uint64_t(l));
@@ -69,7 +71,7 @@ void trace_white_batch(const WhiteRun& run, uint64_t seed, uint64_t stream, uint
     int running = 0;
     auto start_or_idle = [&](int l) {
         s[l] = 0.0, total[l] = 0.0, w[l] = 1.0, events[l] = 0, need_new[l] = 1, flag[l] = 0;
-        for (size_t k = 0; k < K; ++k) part[k * L + size_t(l)] = 0.0;
+        for (size_t k = 0; k < K; ++k) part[k * L + size_t(l)] = full[k * L + size_t(l)] = 0.0;
         if (next_walk < count) {
             ++next_walk;
             ++running;
@@ -110,21 +112,35 @@ void trace_white_batch(const WhiteRun& run, uint64_t seed, uint64_t stream, uint
             s[l] = sl;
             need_new[l] = 1;
             zlo[l] = at_face ? kFar : std::min(z0, z_end);
+            zhi[l] = zlo[l] < t_max ? std::max(z0, z_end) : -1.0;  // -1: no share anywhere
             inv[l] = sl / std::max(std::abs(z_end - z0), kTiny);
             seg[l] = at_face ? 0.0 : sl;
             total[l] += at_face ? 0.0 : sl;
             z[l] = at_face ? z0 : z_end;
         }
-        // Path tally: only the thicknesses below which some lane's segment reaches.
-        double z_min = kFar;
-        for (int l = 0; l < L; ++l) z_min = std::min(z_min, zlo[l]);
+        // Path tally. Thicknesses at or above every lane's segment (t_k <= z_lo) get nothing;
+        // those below every shallow lane's segment (t_k >= z_hi) get the whole segment, which
+        // is added once to a difference array (resolved by a prefix sum when the walk ends);
+        // only the thicknesses in between take the straddle formula (usually a few of K).
+        double z_min = kFar, z_max = -1.0;
+        for (int l = 0; l < L; ++l) {
+            z_min = std::min(z_min, zlo[l]);
+            z_max = std::max(z_max, zhi[l]);
+        }
         size_t k0 = 0;
         while (k0 < K && t[k0] <= z_min) ++k0;
-        for (size_t k = k0; k < K; ++k) {
+        size_t k1 = k0;
+        while (k1 < K && t[k1] < z_max) ++k1;
+        for (size_t k = k0; k < k1; ++k) {
             const double tk = t[k];
             double* pk = part.data() + k * L;
 #pragma omp simd
             for (int l = 0; l < L; ++l) pk[l] += above(tk, zlo[l], inv[l], seg[l]);
+        }
+        if (k1 < K) {
+            double* fk = full.data() + k1 * L;
+#pragma omp simd
+            for (int l = 0; l < L; ++l) fk[l] += zlo[l] < t_max ? seg[l] : 0.0;
         }
         // Russian roulette for the lanes whose bound fell below the threshold.
         int64_t any_past = 0;
@@ -145,19 +161,26 @@ void trace_white_batch(const WhiteRun& run, uint64_t seed, uint64_t stream, uint
                 l_roulette[l] += survive ? l_roulette_step : 0.0;
             }
         }
-        // Scattering event (the lanes still inside and alive).
+        // Scattering event (the lanes still inside and alive): cosine of the polar angle into
+        // u_theta (two loops, so that neither has a select on the loop-invariant `iso`).
+        if (iso) {
+#pragma omp simd
+            for (int l = 0; l < L; ++l) u_theta[l] = 1.0 - 2.0 * u_theta[l];
+        } else {
+#pragma omp simd
+            for (int l = 0; l < L; ++l) {
+                const double sh = hg_b / (hg_c + hg_d * u_theta[l]);
+                u_theta[l] = std::min(std::max((hg_a - sh * sh) * hg_e, -1.0), 1.0);
+            }
+        }
         int64_t any_flag = 0;
 #pragma omp simd reduction(| : any_flag)
         for (int l = 0; l < L; ++l) {
-            const bool live = act[l] & !hit[l] & !dead[l];
-            events[l] += live ? 1 : 0;
-            const bool capped = live & (events[l] >= max_events);
-            const double ut = u_theta[l];
-            const double sh = hg_b / (hg_c + hg_d * ut);
-            const double ct_hg = std::min(std::max((hg_a - sh * sh) * hg_e, -1.0), 1.0);
-            const double ct = iso ? 1.0 - 2.0 * ut : ct_hg;
-            const double new_uz = scatter_uz(uz[l], ct, cos_pi(u_phi[l]));
-            uz[l] = live & !capped ? new_uz : uz[l];
+            const int64_t live = act[l] & !hit[l] & !dead[l];
+            events[l] += uint64_t(live);
+            const int64_t capped = live & int64_t(events[l] >= max_events);
+            const double new_uz = scatter_uz(uz[l], u_theta[l], cos_pi(u_phi[l]));
+            uz[l] = (live & !capped) ? new_uz : uz[l];
             flag[l] = hit[l] ? 1 : dead[l] ? 2 : capped ? 3 : 0;
             any_flag |= flag[l];
         }
@@ -197,7 +220,11 @@ void trace_white_batch(const WhiteRun& run, uint64_t seed, uint64_t stream, uint
             std::vector<float>& ev = top ? out.path_epi : out.t_path_epi;
             wv.push_back(static_cast<float>(w[l]));
             tv.push_back(static_cast<float>(total[l]));
-            for (size_t k = 0; k < K; ++k) ev.push_back(static_cast<float>(part[k * L + size_t(l)]));
+            double running = 0.0;
+            for (size_t k = 0; k < K; ++k) {
+                running += full[k * L + size_t(l)];
+                ev.push_back(static_cast<float>(running + part[k * L + size_t(l)]));
+            }
             finish(l);
         }
     }
