@@ -63,24 +63,43 @@ ReweightResult reweight_grid(const ExitedWalks& w, const std::vector<double>& mu
     std::vector<double> centre(static_cast<size_t>(bins));
     for (int b = 0; b < bins; ++b) centre[size_t(b)] = centre_of(b);
 
-    Moments m1, m2;  // weight and weight^2 moments
-    m1.init(bins);
-    m2.init(bins);
+    // Accumulate the 12 sums of a bin side by side (w and w^2 times 1, de, dd, de^2, de dd,
+    // dd^2): one walk touches one 96-byte record instead of 12 matrices of bins^2 doubles each
+    // (the scattered updates were cache misses), then unpack to the matrices.
+    constexpr int kSums = 12;
+    std::vector<double> acc(size_t(bins) * size_t(bins) * kSums, 0.0);
     for (size_t i = 0; i < w.count; ++i) {
         double wt = w.weight[i];
         double le = w.path_epi_cm[i * w.stride];
         double ld = std::max(0.0, double(w.path_total_cm[i]) - le);
         int be = bin_of(le), bd = bin_of(ld);
         double de = le - centre[size_t(be)], dd = ld - centre[size_t(bd)];
-        for (auto [m, x] : {std::pair<Moments*, double>{&m1, wt}, {&m2, wt * wt}}) {
-            m->m00(be, bd) += x;
-            m->m10(be, bd) += x * de;
-            m->m01(be, bd) += x * dd;
-            m->m20(be, bd) += x * de * de;
-            m->m11(be, bd) += x * de * dd;
-            m->m02(be, bd) += x * dd * dd;
+        double* a = acc.data() + (size_t(be) * size_t(bins) + size_t(bd)) * kSums;
+        const double w2 = wt * wt;
+        const double terms[6] = {1.0, de, dd, de * de, de * dd, dd * dd};
+        for (int j = 0; j < 6; ++j) {
+            a[j] += wt * terms[j];
+            a[6 + j] += w2 * terms[j];
         }
     }
+    Moments m1, m2;  // weight and weight^2 moments
+    m1.init(bins);
+    m2.init(bins);
+    for (int be = 0; be < bins; ++be)
+        for (int bd = 0; bd < bins; ++bd) {
+            const double* a = acc.data() + (size_t(be) * size_t(bins) + size_t(bd)) * kSums;
+            Moments* ms[2] = {&m1, &m2};
+            for (int h = 0; h < 2; ++h) {
+                Moments& m = *ms[h];
+                const double* b = a + 6 * h;
+                m.m00(be, bd) = b[0];
+                m.m10(be, bd) = b[1];
+                m.m01(be, bd) = b[2];
+                m.m20(be, bd) = b[3];
+                m.m11(be, bd) = b[4];
+                m.m02(be, bd) = b[5];
+            }
+        }
     // Second moment: (w e^{-aL})^2 = w^2 e^{-2aL}: the same expansion with doubled absorption
     // around the same centres, so its moments use de, dd with the factor 2 in a.
     ReweightResult r;

@@ -20,6 +20,14 @@ inline constexpr uint64_t kWalksPerBatch = 4096;
 // Unbiased for any threshold; 1e-4 keeps the variance added by roulette negligible.
 inline constexpr double kRouletteThreshold = 1e-4;
 inline constexpr double kRouletteSurvival = 0.1;
+// White walks play roulette on a bound of their contribution to the least-absorbing tone
+// (white.h), not on a weight, and there a much higher threshold costs almost no variance:
+// measured with tools/bench/white_noise_tool (default table's grid, 3e5 walks, 450/700/1000 nm,
+// two seeds), 0.05 instead of 1e-4 takes 1.8x fewer scattering events per walk and changes the
+// per-walk variance of R by <= +0.5 % for the least-absorbing tone and within the sampling noise
+// (~1 %) for typical and dark tones; 0.1 would take 2.0x fewer at +1 %, 0.5 3.7x fewer at
+// about twice the variance of the least-absorbing tone.
+inline constexpr double kWhiteRouletteThreshold = 0.05;
 
 enum class Boundary {
     IndexMatched,  // a walk reaching a surface leaves
@@ -49,6 +57,9 @@ struct Medium {
 // absorption-free runs; each estimator reports an upper bound of the bias the cap introduced.
 struct WalkLimits {
     uint64_t max_events_per_walk = 10'000'000;
+    // White walks only: the roulette threshold on the weight bound w exp(-mu_a_min L) (white.h),
+    // in (0, 1). Unbiased for any value; a larger one ends walks sooner at some added variance.
+    double white_roulette_threshold = kWhiteRouletteThreshold;
 };
 
 // One tone's estimate. R: diffuse reflectance (weight leaving the top face per launched walk);

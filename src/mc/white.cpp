@@ -41,6 +41,13 @@ WhiteWalks trace_white(const Medium& m, const std::vector<double>& thickness_cm,
     validate_thicknesses(thickness_cm);
     require_non_negative_finite(mu_a_min, "mu_a_min_per_cm");
     require_walks(walks);
+    if (!(limits.white_roulette_threshold > 0.0 && limits.white_roulette_threshold < 1.0)) {
+        std::ostringstream msg;
+        msg.precision(17);
+        msg << "mc: white_roulette_threshold = " << limits.white_roulette_threshold
+            << " is invalid; valid range: (0, 1) (default " << kWhiteRouletteThreshold << ")";
+        throw std::invalid_argument(msg.str());
+    }
 
     detail::WhiteRun run;
     run.medium = &m;
@@ -48,6 +55,7 @@ WhiteWalks trace_white(const Medium& m, const std::vector<double>& thickness_cm,
     run.thickness_count = thickness_cm.size();
     run.mu_a_min_per_cm = mu_a_min;
     run.max_events_per_walk = limits.max_events_per_walk;
+    run.roulette_threshold = limits.white_roulette_threshold;
     std::vector<detail::WhiteBatchOut> slots(batch_count(walks));
     for_each_batch(walks, [&](uint64_t b, uint64_t, uint64_t count) {
         detail::WhiteBatchOut& out = slots[b];

@@ -8,8 +8,9 @@
 //
 // Cut-off. The caller passes mu_a_min_per_cm, the smallest absorption coefficient (either layer)
 // of any tone the walks will be reweighted for. A walk's contribution to every such tone is
-// bounded by b = w * exp(-mu_a_min * L); once b < kRouletteThreshold the walk plays Russian
-// roulette (survives with probability kRouletteSurvival, w /= that probability). Roulette
+// bounded by b = w * exp(-mu_a_min * L); once b < WalkLimits::white_roulette_threshold
+// (default kWhiteRouletteThreshold = 0.05; medium.h has its measured noise cost) the walk plays
+// Russian roulette (survives with probability kRouletteSurvival, w /= that probability). Roulette
 // preserves the expected weight, so the estimate is unbiased for every tone; tones with
 // mu_a < mu_a_min are still unbiased but get a larger variance. mu_a_min = 0 disables roulette.
 //
@@ -17,16 +18,17 @@
 // counted in walks_capped; its lost contribution to any tone with mu_a >= mu_a_min is at most
 // its b at the cap (its future contribution is w exp(-mu_a L_exit) <= b in expectation).
 // WhiteWalks::capped_bound_sum / walks_launched therefore bounds the absolute bias of every such
-// tone's R (and T). Since b <= 1 always and b <= kRouletteThreshold / kRouletteSurvival =
-// 1e-3 once a walk has played roulette, a walk capped after its first roulette adds at most
-// 1e-3 / walks_launched to the bound; with mu_a_min > 0 and the default cap a walk would have to survive thousands of roulettes
+// tone's R (and T). Since b <= 1 always and b <= threshold / kRouletteSurvival (0.5 at the
+// default) once a walk has played roulette, a walk capped after its first roulette adds at most
+// that / walks_launched to the bound; with mu_a_min > 0 and the default cap a walk would have to survive thousands of roulettes
 // (probability 0.1 each) to reach it, so walks_capped is 0 in practice. With mu_a_min = 0 the
 // bound equals the capped fraction and, index-matched and semi-infinite,
 // R(mu_a = 0) = 1 - walks_capped / walks_launched exactly.
 //
 // Fresnel exits reflect with probability R_Fresnel (weights stay 1 unless roulette raised them).
-// Output: exited walks in batch order (deterministic for any thread count), float storage.
-// Thread-safe (no shared state); runs on omp_get_max_threads() threads.
+// Output: exited walks in batch order, within a batch in the order they end (white_lanes.h:
+// the kernel traces 8 walks side by side), deterministic for any thread count and any vector
+// width; float storage. Thread-safe (no shared state); runs on omp_get_max_threads() threads.
 #include <cstddef>
 #include <cstdint>
 #include <vector>

@@ -43,7 +43,7 @@ void trace_white_batch(const WhiteRun& run, uint64_t seed, uint64_t stream, uint
     // l_roulette = ln(w / threshold) / mu_min; surviving multiplies w by 1/p, which moves
     // l_roulette by ln(1/p) / mu_min.
     const double kInf = std::numeric_limits<double>::infinity();
-    const double l_roulette_start = mu_min > 0 ? std::log(1.0 / kRouletteThreshold) / mu_min : kInf;
+    const double l_roulette_start = mu_min > 0 ? std::log(1.0 / run.roulette_threshold) / mu_min : kInf;
     const double l_roulette_step = mu_min > 0 ? std::log(1.0 / kRouletteSurvival) / mu_min : kInf;
     // Henyey-Greenstein inversion constants (HgSampler's form, branch-free).
     const bool iso = std::abs(m.g) < 1e-6;

@@ -35,6 +35,7 @@ struct WhiteRun {
     size_t thickness_count = 0;
     double mu_a_min_per_cm = 0;          // roulette bound (0: no roulette)
     uint64_t max_events_per_walk = 0;
+    double roulette_threshold = kWhiteRouletteThreshold;  // in (0, 1)
 };
 
 void trace_white_batch(const WhiteRun& run, uint64_t seed, uint64_t stream, uint64_t batch,

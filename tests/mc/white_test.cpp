@@ -103,6 +103,11 @@ TEST(White, InvalidArgumentsThrow) {
     bad = skin();
     bad.n_inside = 0;
     expect_invalid([&] { simulate_analog(bad, 0.01, 1.0, 1.0, 10, 0, 0); }, "n_inside");
+    for (double thr : {0.0, 1.0, double(NAN)}) {
+        WalkLimits limits;
+        limits.white_roulette_threshold = thr;
+        expect_invalid([&] { trace_white(skin(), {0.01}, 1.0, 10, 0, 0, limits); }, "white_roulette_threshold");
+    }
     const WhiteWalks w = trace_white(skin(), {0.01}, 1.0, 10, 0, 0);
     expect_invalid([&] { reweight_white(w, 1, 1.0, 1.0); }, "[0, 1)");
     expect_invalid([&] { reweight_white(w, 0, -1.0, 1.0); }, "mu_a_epi_per_cm");

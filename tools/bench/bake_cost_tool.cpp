@@ -4,12 +4,17 @@
 //   ratio = analog_one_tone * nodes / (white + reweight).
 // Usage: bake_cost_tool [--config config/default.toml] [--walks N] [--repeats 3] [wavelengths...]
 // Prints medians over the repeats; the projection sums per-wavelength medians linearly
-// interpolated over the config's wavelength list.
+// interpolated over the config's wavelength list. Wall time is what a quiet machine shows; on
+// a shared machine the process CPU seconds (all threads) are the steadier figure, so the tool
+// also projects CPU seconds / threads (= wall on that many otherwise idle cores, if the
+// threads scale perfectly; they do within a few % for 2 threads: batches and thicknesses are
+// independent).
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <omp.h>
 #include <string>
 #include <vector>
@@ -23,6 +28,13 @@
 
 using namespace skinspace;
 using clk = std::chrono::steady_clock;
+
+// Process CPU seconds, all threads.
+static double process_cpu_s() {
+    timespec ts{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+}
 
 static double median(std::vector<double> v) {
     std::sort(v.begin(), v.end());
@@ -49,8 +61,9 @@ int main(int argc, char** argv) {
     for (double t : g.axes[4].values()) thickness_cm.push_back(t * 1e-4);
     std::printf("config %s: %zu nodes, %zu wavelengths, %llu walks/wavelength, %d threads\n", config.c_str(),
                 g.node_count(), c.wavelengths_nm.size(), c.walks_per_wavelength, omp_get_max_threads());
-    std::printf("wavelength_nm,white_trace_s,reweight_s,events_per_s_per_core,analog_one_tone_s,analog_over_white_ratio\n");
-    std::vector<double> per_wl;
+    std::printf("wavelength_nm,white_trace_s,reweight_s,events_per_s_per_core,analog_one_tone_s,analog_over_white_ratio,"
+                "white_trace_cpu_s,reweight_cpu_s,events_per_cpu_s\n");
+    std::vector<double> per_wl, per_wl_cpu;
     for (double l : wl) {
         std::vector<double> epi, derm;
         auto vm = g.axes[0].values(), phi = g.axes[1].values(), vb = g.axes[2].values(), s = g.axes[3].values();
@@ -62,12 +75,14 @@ int main(int argc, char** argv) {
         mc::Medium m;
         m.mu_s_per_cm = optics.mu_s_per_cm(l);
         m.g = optics.g(l);
-        std::vector<double> tw, tr, ta;
+        std::vector<double> tw, tr, ta, cw, cr;
         double events = 0;
         for (int r = 0; r < repeats; ++r) {
+            const double c0 = process_cpu_s();
             auto t0 = clk::now();
             mc::WhiteWalks w = mc::trace_white(m, thickness_cm, mu_min, c.walks_per_wavelength, c.seed, 1 + r);
             auto t1 = clk::now();
+            const double c1 = process_cpu_s();
             long K = long(thickness_cm.size());
 #pragma omp parallel for schedule(dynamic, 1)
             for (long k = 0; k < K; ++k) {
@@ -76,6 +91,9 @@ int main(int argc, char** argv) {
                 reweight_grid(v, epi, derm);
             }
             auto t2 = clk::now();
+            const double c2 = process_cpu_s();
+            cw.push_back(c1 - c0);
+            cr.push_back(c2 - c1);
             // A typical tone (median node) traced with absorption.
             double ae = epi[epi.size() / 2], ad = derm[derm.size() / 2];
             mc::simulate_analog(m, thickness_cm[thickness_cm.size() / 2], ae, ad, c.walks_per_wavelength, c.seed, 7 + r);
@@ -86,18 +104,26 @@ int main(int argc, char** argv) {
             events = double(w.scatter_events);
         }
         double white = median(tw), rew = median(tr), analog = median(ta);
-        std::printf("%g,%.3f,%.3f,%.4g,%.3f,%.4g\n", l, white, rew, events / white / omp_get_max_threads(), analog,
-                    analog * double(g.node_count()) / (white + rew));
+        const double white_cpu = median(cw), rew_cpu = median(cr);
+        std::printf("%g,%.3f,%.3f,%.4g,%.3f,%.4g,%.3f,%.3f,%.4g\n", l, white, rew, events / white / omp_get_max_threads(),
+                    analog, analog * double(g.node_count()) / (white + rew), white_cpu, rew_cpu, events / white_cpu);
         per_wl.push_back(white + rew);
+        per_wl_cpu.push_back((white_cpu + rew_cpu) / omp_get_max_threads());
     }
     // Projection over the config's wavelengths (piecewise-linear in the measured points).
-    double total = 0;
-    for (double l : c.wavelengths_nm) {
-        size_t i = 0;
-        while (i + 2 < wl.size() && l > wl[i + 1]) ++i;
-        double f = wl.size() > 1 ? std::clamp((l - wl[i]) / (wl[i + 1] - wl[i]), 0.0, 1.0) : 0.0;
-        total += per_wl[i] + f * ((wl.size() > 1 ? per_wl[i + 1] : per_wl[i]) - per_wl[i]);
-    }
+    auto project = [&](const std::vector<double>& per) {
+        double total = 0;
+        for (double l : c.wavelengths_nm) {
+            size_t i = 0;
+            while (i + 2 < wl.size() && l > wl[i + 1]) ++i;
+            double f = wl.size() > 1 ? std::clamp((l - wl[i]) / (wl[i + 1] - wl[i]), 0.0, 1.0) : 0.0;
+            total += per[i] + f * ((wl.size() > 1 ? per[i + 1] : per[i]) - per[i]);
+        }
+        return total;
+    };
+    const double total = project(per_wl), total_cpu = project(per_wl_cpu);
     std::printf("projected Monte Carlo + reweighting for the whole bake: %.0f s (%.1f min)\n", total, total / 60);
+    std::printf("projected from CPU time, on %d idle cores: %.0f s (%.1f min)\n", omp_get_max_threads(), total_cpu,
+                total_cpu / 60);
     return 0;
 }
