@@ -22,9 +22,9 @@ struct Moments {
     int bins = 0;
     // m[p][q] for the 6 (p, q) with p + q <= 2, each bins x bins (row: epidermal bin).
     Eigen::MatrixXd m00, m10, m01, m20, m11, m02;
-    void init(int b) {
+    void init(int b) {  // every entry is written afterwards: no zeroing
         bins = b;
-        for (auto* m : {&m00, &m10, &m01, &m20, &m11, &m02}) m->setZero(b, b);
+        for (auto* m : {&m00, &m10, &m01, &m20, &m11, &m02}) m->resize(b, b);
     }
 };
 
@@ -67,7 +67,10 @@ ReweightResult reweight_grid(const ExitedWalks& w, const std::vector<double>& mu
     // dd^2): one walk touches one 96-byte record instead of 12 matrices of bins^2 doubles each
     // (the scattered updates were cache misses), then unpack to the matrices.
     constexpr int kSums = 12;
-    std::vector<double> acc(size_t(bins) * size_t(bins) * kSums, 0.0);
+    // Per-thread buffers reused across calls (one call per thickness and wavelength): fresh
+    // multi-megabyte allocations cost a page fault per 4 KiB each time.
+    thread_local std::vector<double> acc;
+    acc.assign(size_t(bins) * size_t(bins) * kSums, 0.0);
     for (size_t i = 0; i < w.count; ++i) {
         double wt = w.weight[i];
         double le = w.path_epi_cm[i * w.stride];
@@ -82,7 +85,7 @@ ReweightResult reweight_grid(const ExitedWalks& w, const std::vector<double>& mu
             a[6 + j] += w2 * terms[j];
         }
     }
-    Moments m1, m2;  // weight and weight^2 moments
+    thread_local Moments m1, m2;  // weight and weight^2 moments
     m1.init(bins);
     m2.init(bins);
     for (int be = 0; be < bins; ++be)

@@ -27,11 +27,14 @@ inline double above(double t, double z_lo, double inv, double len) {
 
 }  // namespace
 
+namespace {
+
 // The lane loops are the hot path: written as straight-line selects over fixed-size arrays
-// so that GCC vectorises them (`#pragma omp simd`, -fopenmp-simd), once per target clone.
-__attribute__((target_clones("avx512f", "avx2", "default")))
-void trace_white_batch(const WhiteRun& run, uint64_t seed, uint64_t stream, uint64_t batch,
-                       uint64_t count, WhiteBatchOut& out) {
+// so that GCC vectorises them (`#pragma omp simd`, -fopenmp-simd), once per ISA wrapper below
+// (always_inline: the body is compiled inside each wrapper, with that wrapper's target).
+template <class = void>
+inline __attribute__((always_inline)) void batch_body(const WhiteRun& run, uint64_t seed, uint64_t stream,
+                                                      uint64_t batch, uint64_t count, WhiteBatchOut& out) {
     const Medium& m = *run.medium;
     const double* t = run.thickness_cm;
     const size_t K = run.thickness_count;
@@ -228,6 +231,53 @@ void trace_white_batch(const WhiteRun& run, uint64_t seed, uint64_t stream, uint
             finish(l);
         }
     }
+}
+
+__attribute__((target("avx512f"))) void batch_avx512(const WhiteRun& run, uint64_t seed, uint64_t stream,
+                                                    uint64_t batch, uint64_t count, WhiteBatchOut& out) {
+    batch_body(run, seed, stream, batch, count, out);
+}
+
+__attribute__((target("avx2"))) void batch_avx2(const WhiteRun& run, uint64_t seed, uint64_t stream,
+                                                uint64_t batch, uint64_t count, WhiteBatchOut& out) {
+    batch_body(run, seed, stream, batch, count, out);
+}
+
+void batch_baseline(const WhiteRun& run, uint64_t seed, uint64_t stream, uint64_t batch, uint64_t count,
+                    WhiteBatchOut& out) {
+    batch_body(run, seed, stream, batch, count, out);
+}
+
+}  // namespace
+
+bool kernel_isa_supported(KernelIsa isa) {
+    switch (isa) {
+    case KernelIsa::Avx512: return __builtin_cpu_supports("avx512f");
+    case KernelIsa::Avx2: return __builtin_cpu_supports("avx2");
+    case KernelIsa::Baseline: return true;
+    }
+    return false;
+}
+
+KernelIsa best_kernel_isa() {
+    static const KernelIsa best = kernel_isa_supported(KernelIsa::Avx512) ? KernelIsa::Avx512
+                                  : kernel_isa_supported(KernelIsa::Avx2) ? KernelIsa::Avx2
+                                                                          : KernelIsa::Baseline;
+    return best;
+}
+
+void trace_white_batch_with(KernelIsa isa, const WhiteRun& run, uint64_t seed, uint64_t stream, uint64_t batch,
+                            uint64_t count, WhiteBatchOut& out) {
+    switch (isa) {
+    case KernelIsa::Avx512: batch_avx512(run, seed, stream, batch, count, out); return;
+    case KernelIsa::Avx2: batch_avx2(run, seed, stream, batch, count, out); return;
+    case KernelIsa::Baseline: batch_baseline(run, seed, stream, batch, count, out); return;
+    }
+}
+
+void trace_white_batch(const WhiteRun& run, uint64_t seed, uint64_t stream, uint64_t batch, uint64_t count,
+                       WhiteBatchOut& out) {
+    trace_white_batch_with(best_kernel_isa(), run, seed, stream, batch, count, out);
 }
 
 }  // namespace skinspace::mc::detail

@@ -1,9 +1,10 @@
 #pragma once
 // The white walk kernel (internal to src/mc; see white.h for the estimator): one batch of
 // walks, traced kLanes at a time in structure-of-arrays form so that the compiler vectorises
-// the per-event work over walks. Dispatched at run time to AVX-512, AVX2 or baseline x86-64
-// code (GCC target_clones); every variant gives bitwise the same walks (lane_math.h), so a
-// table does not depend on the machine's vector width either.
+// the per-event work over walks. Dispatched at run time (__builtin_cpu_supports) to AVX-512,
+// AVX2 or baseline x86-64 code, so the build needs no -march and runs on any x86-64; every
+// variant gives bitwise the same walks (lane_math.h, -ffp-contract=off; checked by
+// tests/mc/white_dispatch_test.cpp), so a table does not depend on the machine's vector width.
 //
 // Random numbers: lane l of batch b has its own xoshiro256+ generator seeded from
 // (seed, stream, b * kLanes + l) (rng.h); a lane runs one walk after another, and a lane whose
@@ -38,7 +39,15 @@ struct WhiteRun {
     double roulette_threshold = kWhiteRouletteThreshold;  // in (0, 1)
 };
 
+// Traces walks [0, count) of batch `batch` into `out` with the best variant this CPU runs.
 void trace_white_batch(const WhiteRun& run, uint64_t seed, uint64_t stream, uint64_t batch,
                        uint64_t count, WhiteBatchOut& out);
+
+// The variants, for tests: a variant must only be called where kernel_isa_supported says so.
+enum class KernelIsa { Baseline, Avx2, Avx512 };
+bool kernel_isa_supported(KernelIsa isa);
+KernelIsa best_kernel_isa();
+void trace_white_batch_with(KernelIsa isa, const WhiteRun& run, uint64_t seed, uint64_t stream,
+                            uint64_t batch, uint64_t count, WhiteBatchOut& out);
 
 }  // namespace skinspace::mc::detail
