@@ -19,8 +19,10 @@
 // (~1e-3 at 2.5e5 walks). Tests compare it with the exact per-walk sum.
 //
 // The second moment (for the standard error) is computed the same way with w^2 and doubled
-// absorptions. Thread-safety: pure functions; reweight() runs single-threaded so that results
-// are bitwise independent of the caller's thread count.
+// absorptions. Thread-safety: results are pure functions of the arguments; reweight_grid keeps
+// its scratch buffers per thread (thread_local), so concurrent calls from different threads are
+// safe; each call runs single-threaded so that results are bitwise independent of the caller's
+// thread count.
 #include <cstdint>
 #include <vector>
 
