@@ -27,7 +27,16 @@ struct HandCase {
 inline HandCase make_hand_case(const SkinTable& t, const std::string& path) {
     HandCase c;
     c.path = path;
-    c.node = t.nodes() / 2 + 7;
+    // The middle node of every axis: its colour lies inside the gamut, not on its surface,
+    // so the node's PCA-compressed spectrum (a few tenths of a dE00 from the node colour) is
+    // inside too, not only for a lucky draw of this tiny table's Monte Carlo noise. (The
+    // earlier choice, nodes / 2 + 7, sat at the thickness maximum and the blood and eumelanin
+    // minima, on the surface, and was inside or not depending on the random stream.)
+    c.node = 0;
+    for (const auto& axis : t.grid.axes) {
+        const size_t n = axis.values().size();
+        c.node = c.node * n + n / 2;
+    }
     const size_t other = t.nodes() / 3;
     std::vector<float> a(t.wavelengths()), b(t.wavelengths());
     t.spectrum(c.node, a.data());
