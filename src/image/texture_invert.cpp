@@ -141,7 +141,7 @@ std::vector<float> read_skin_mask(const std::string& path, int width, int height
 }  // namespace
 
 TextureInvertSummary invert_texture(const Inverter& inverter, const std::string& input, const std::string& output,
-                                    const TextureInvertOptions& options) {
+                                    const TextureInvertOptions& options, const PreparedTexture* prepared) {
     if (options.strip_rows < 1) throw std::invalid_argument("invert_texture: strip_rows must be >= 1");
     // In the library, not only the CLI: every caller (Python, batches) is kept from writing over
     // its own input (core/output_policy.h).
@@ -160,8 +160,13 @@ TextureInvertSummary invert_texture(const Inverter& inverter, const std::string&
     s.source_color_space = convert.source_name();
     const StripConverter strip_convert(convert, reader->integer_bits());
 
-    std::vector<float> mask;
-    if (!options.mask_path.empty()) mask = read_skin_mask(options.mask_path, width, height);
+    // What the exposure pass kept (the same input, mask and size), else read here.
+    const bool use_prepared = prepared && prepared->input == input && prepared->mask_path == options.mask_path &&
+                              prepared->width == width && prepared->height == height;
+    std::vector<float> own_mask;
+    if (!use_prepared && !options.mask_path.empty()) own_mask = read_skin_mask(options.mask_path, width, height);
+    const std::vector<float>& mask = use_prepared ? prepared->mask : own_mask;
+    const float* kept_rgb = use_prepared && !prepared->working.empty() ? prepared->working.data() : nullptr;
 
     // The albedo layers in the working space, or in --output-colorspace (e.g. ACEScg for an
     // ACES pipeline); colorSpace and chromaticities say which, and reconstruct converts back.
@@ -232,9 +237,10 @@ TextureInvertSummary invert_texture(const Inverter& inverter, const std::string&
         const size_t n = size_t(rows) * size_t(width);
         std::vector<std::vector<float>>& planes = planes_buf[k & 1];
         auto t0 = clock::now();
-        reader->read_rows(row0, rows, rgb.data());
+        if (kept_rgb) std::copy(kept_rgb + 3 * size_t(row0) * size_t(width), kept_rgb + 3 * (size_t(row0) * size_t(width) + n), rgb.begin());
+        else reader->read_rows(row0, rows, rgb.data());
         auto t1 = clock::now();
-        strip_convert.to_working(rgb.data(), n);
+        if (!kept_rgb) strip_convert.to_working(rgb.data(), n);
         auto t2 = clock::now();
         // Pixels to invert: all of them without a mask (no copy), else the masked-in ones.
         size_t m = n;
@@ -324,7 +330,7 @@ TextureInvertSummary invert_texture(const Inverter& inverter, const std::string&
 }
 
 ExposureHistogram texture_exposure_histogram(const GamutCeiling& ceiling, const std::string& input,
-                                             const TextureInvertOptions& options) {
+                                             const TextureInvertOptions& options, PreparedTexture* keep) {
     if (options.strip_rows < 1) throw std::invalid_argument("texture_exposure_histogram: strip_rows must be >= 1");
     auto reader = open_rgb_image(input, options.layer);
     const int width = reader->width(), height = reader->height();
@@ -336,12 +342,16 @@ ExposureHistogram texture_exposure_histogram(const GamutCeiling& ceiling, const 
     // Larger strips than the inverse's: nothing but the colours is kept per pixel.
     const int strip = std::min(std::max(options.strip_rows, 256), height);
     std::vector<float> rgb(3 * size_t(strip) * size_t(width));
+    const uint64_t working_bytes = 3 * sizeof(float) * uint64_t(width) * uint64_t(height);
+    std::vector<float> working;
+    if (keep && working_bytes <= kKeepWorkingBytes) working.resize(3 * size_t(width) * size_t(height));
     ExposureHistogram hist;
     for (int row0 = 0; row0 < height; row0 += strip) {
         const int rows = std::min(strip, height - row0);
         const size_t n = size_t(rows) * size_t(width);
         reader->read_rows(row0, rows, rgb.data());
         strip_convert.to_working(rgb.data(), n);
+        if (!working.empty()) std::copy(rgb.begin(), rgb.begin() + long(3 * n), working.begin() + long(3 * size_t(row0) * size_t(width)));
         size_t m = n;
         if (!mask.empty()) {
             m = 0;  // compact the masked-in colours to the front
@@ -352,6 +362,14 @@ ExposureHistogram texture_exposure_histogram(const GamutCeiling& ceiling, const 
             }
         }
         add_to_exposure_histogram(ceiling, rgb.data(), m, hist);
+    }
+    if (keep) {
+        keep->input = input;
+        keep->mask_path = options.mask_path;
+        keep->width = width;
+        keep->height = height;
+        keep->mask = std::move(mask);
+        keep->working = std::move(working);
     }
     return hist;
 }

@@ -75,13 +75,28 @@ struct TextureInvertSummary {
     ExposureHistogram exposure_hist;    // with options.ceiling: of the inverted pixels before the gain
 };
 
+// What the exposure pass read, kept for the inverse of the same input so that nothing is read
+// twice: the mask and, when it fits kKeepWorkingBytes, the whole image in the working space
+// (27 Mpx: 324 MB; measured on the shared capture, reading and converting it and decoding its
+// mask again cost ~3.5 s of 14).
+constexpr uint64_t kKeepWorkingBytes = uint64_t(1) << 30;
+struct PreparedTexture {
+    std::string input, mask_path;
+    int width = 0, height = 0;
+    std::vector<float> mask;     // empty without a mask
+    std::vector<float> working;  // height x width x 3 (before any gain), or empty: re-read
+};
+
+// `prepared` (optional): from texture_exposure_histogram on the same input and mask; used when
+// it matches them, else ignored.
 TextureInvertSummary invert_texture(const Inverter& inverter, const std::string& input, const std::string& output,
-                                    const TextureInvertOptions& options);
+                                    const TextureInvertOptions& options, const PreparedTexture* prepared = nullptr);
 
 // The exposure histogram of the pixels invert_texture would invert (mask, colour space and
 // layer of `options`; its exposure is ignored), read and converted in strips: the pass before
 // the inverse that `--exposure auto` needs. Add several tiles' histograms for one gain per face.
+// With `keep`, the mask and (within kKeepWorkingBytes) the converted image are kept there.
 ExposureHistogram texture_exposure_histogram(const GamutCeiling& ceiling, const std::string& input,
-                                             const TextureInvertOptions& options);
+                                             const TextureInvertOptions& options, PreparedTexture* keep = nullptr);
 
 }  // namespace skinspace

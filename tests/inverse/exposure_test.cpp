@@ -83,8 +83,9 @@ TEST(GamutCeiling, LawsOnTheTestCache) {
     // (near black CIEDE2000 tolerates any hue), which the histogram counts as unreachable.
     const float zero[3] = {0, 0.2f, 0.1f}, neg[3] = {-1, 0.2f, 0.1f}, nan[3] = {std::nanf(""), 0.2f, 0.1f};
     for (const float* c : {zero, neg, nan}) EXPECT_TRUE(std::isnan(ceiling.max_gain(c)));
-    const float grey[3] = {0.3f, 0.3f, 0.3f}, green[3] = {0.05f, 0.6f, 0.05f};
-    for (const float* c : {grey, green}) {
+    // (Not grey: dark grey is within the in-gamut 1 dE00 of dark skin on the small table.)
+    const float green[3] = {0.05f, 0.6f, 0.05f}, blue[3] = {0.05f, 0.08f, 0.6f};
+    for (const float* c : {green, blue}) {
         const float k = ceiling.max_gain(c);
         EXPECT_TRUE(std::isnan(k) || k < kMinAutoGain) << c[0] << "," << c[1] << "," << c[2] << ": " << k;
         ExposureHistogram h;

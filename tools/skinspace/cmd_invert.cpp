@@ -267,9 +267,12 @@ void add_invert_command(CLI::App& app) {
         // when the user chose no gain (only where a cache is at hand).
         const auto ceiling = gamut_ceiling_for(*inverter, exposure.automatic);
         opt.exposure = exposure.gain;
+        // One input: what the exposure pass read is kept for the inverse (texture_invert.h).
+        PreparedTexture prepared;
         if (exposure.automatic) {
             ExposureHistogram h;
-            for (const BatchInput& in : inputs) h.merge(texture_exposure_histogram(*ceiling, in.path, opt));
+            for (const BatchInput& in : inputs)
+                h.merge(texture_exposure_histogram(*ceiling, in.path, opt, inputs.size() == 1 ? &prepared : nullptr));
             opt.exposure = report_auto_exposure(h, o->quiet);
         }
         if (o->exposure.empty()) opt.ceiling = ceiling.get();
@@ -278,7 +281,7 @@ void add_invert_command(CLI::App& app) {
         for (size_t t = 0; t < inputs.size(); ++t) {
             const std::string multi = per_map ? outputs[t] + "/.all_maps.exr" : outputs[t];
             if (per_map) std::filesystem::create_directories(outputs[t]);
-            const TextureInvertSummary s = invert_texture(*inverter, inputs[t].path, multi, opt);
+            const TextureInvertSummary s = invert_texture(*inverter, inputs[t].path, multi, opt, &prepared);
             if (!s.color_warning.empty()) std::fprintf(stderr, "skinspace: warning: %s\n", s.color_warning.c_str());
             total.add(s);
             seen.merge(s.exposure_hist);
