@@ -41,10 +41,8 @@ class ExposureCli : public ::testing::Test {
 protected:
     static void SetUpTestSuite() {
         s_dir = std::make_unique<testing::TempDir>();
-        s_table = testing::bake_tiny_table(*s_dir);
+        s_table = testing::bake_tiny_table(*s_dir);  // with its coarse cache
         ASSERT_FALSE(s_table.empty());
-        const auto r = run_cli("build-cache --table " + q(s_table) + " --resolution 16", s_dir->path());
-        ASSERT_EQ(r.exit_code, 0) << r.err;
     }
     static void TearDownTestSuite() { s_dir.reset(); }
     static std::string table() { return " --table " + q(s_table); }

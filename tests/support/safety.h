@@ -70,7 +70,9 @@ inline void expect_one_line_error(const CliResult& r, const std::string& needle,
 }
 
 // Bakes the file-safety tests' tiny table (3 x 2 x 3 x 2 x 2 nodes, 2000 walks, 380-1000 nm in
-// 40 nm steps, seed 5) into dir/t.h5 by the CLI and returns its path; an empty path (with a
+// 40 nm steps, seed 5) into dir/t.h5 by the CLI, with a coarse RGB cache beside it (16^3, so
+// that image inversions by the default method load it: the full 64^3 one, every point solved,
+// takes ~60 s here and over 10 min under ASan), and returns its path; an empty path (with a
 // test failure) when the bake fails.
 inline std::string bake_tiny_table(const TempDir& dir) {
     const std::string cfg = dir.file("bake.toml"), table = dir.file("t.h5");
@@ -81,7 +83,10 @@ inline std::string bake_tiny_table(const TempDir& dir) {
                        << "[grid.thickness_um]\nnodes = 2\nwarp = \"sqrt\"\n";
     const auto r = run_cli("bake --quiet --config '" + cfg + "' -o '" + table + "'", dir.path());
     EXPECT_EQ(r.exit_code, 0) << r.err;
-    return r.exit_code == 0 ? table : std::string();
+    if (r.exit_code != 0) return std::string();
+    const auto c = run_cli("build-cache --table '" + table + "' --resolution 16", dir.path());
+    EXPECT_EQ(c.exit_code, 0) << c.err;
+    return c.exit_code == 0 ? table : std::string();
 }
 
 }  // namespace skinspace::testing
