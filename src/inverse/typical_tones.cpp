@@ -5,26 +5,15 @@
 #include <cmath>
 #include <random>
 
-#include "inverse/refine.h"
 
 namespace skinspace {
 
+// The typical box in the warped axes: the same draws, in the same order, as box_tones makes.
 std::vector<SkinParams> typical_tones(const ForwardMap& f, size_t n, uint64_t seed) {
-    const FitPrior box;
-    std::mt19937_64 rng(seed);
-    std::vector<SkinParams> v;
-    v.reserve(n);
-    for (size_t i = 0; i < n; ++i) {
-        std::array<double, kParamCount> a;
-        for (int d = 0; d < kParamCount; ++d) {
-            const Axis& ax = f.table().grid.axes[size_t(d)];
-            std::uniform_real_distribution<double> U(warp_forward(ax.warp, std::max(box.typical_min[size_t(d)], ax.min)),
-                                                     warp_forward(ax.warp, std::min(box.typical_max[size_t(d)], ax.max)));
-            a[size_t(d)] = warp_inverse(ax.warp, U(rng));
-        }
-        v.push_back(array_to_params(a));
-    }
-    return v;
+    ToneBox box;
+    box.lo = kTypicalSkinMin;
+    box.hi = kTypicalSkinMax;
+    return box_tones(f, n, seed, box);
 }
 
 ToneBox full_range_box() {
