@@ -20,6 +20,16 @@ std::optional<RgbCache> load_usable_cache(const InverseMap& inverse, const std::
     }
 }
 
+std::optional<RgbCache> load_cache_if_usable(const InverseMap& inverse, const std::string& table_path) {
+    const std::string p = cache_path_for(table_path.empty() ? default_table_path() : table_path);
+    std::string why;
+    auto c = load_usable_cache(inverse, p, why);
+    if (!c && std::filesystem::exists(p))
+        std::fprintf(stderr, "skinspace: note: RGB cache '%s': %s; using --method flann (rebuild it with build-cache)\n",
+                     p.c_str(), why.c_str());
+    return c;
+}
+
 RgbCache load_or_build_full_cache(const InverseMap& inverse, const std::string& table_path, bool progress) {
     const std::string p = cache_path_for(table_path.empty() ? default_table_path() : table_path);
     // A cache is saved only for the default inverse: one solved under other options (e.g.

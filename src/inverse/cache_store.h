@@ -14,6 +14,12 @@ namespace skinspace {
 // by an inverse of the same identity); otherwise nullopt, with the reason in `why`.
 std::optional<RgbCache> load_usable_cache(const InverseMap& inverse, const std::string& path, std::string& why);
 
+// The CSV colours' policy (no build: a few colours never pay for a 64^3 solve): the usable
+// cache at <table>.cache, else nullopt so that the caller takes flann. When a file is there
+// but cannot be used (damaged, another table, another inverse), one note on stderr says why,
+// so that a silently slower method is never a surprise.
+std::optional<RgbCache> load_cache_if_usable(const InverseMap& inverse, const std::string& table_path);
+
 // Loads <table>.cache (cache_path_for; table_path "" = the default table) when
 // load_usable_cache takes it; otherwise builds the full default cache (64^3, ~2.4 min on 2
 // cores for lut/default.h5: every lattice point is solved, off-gamut ones by projection) and,

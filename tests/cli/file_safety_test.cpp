@@ -161,8 +161,12 @@ TEST_F(FileSafety, DevZeroStopsAtTheFirstChunkForEveryCsvInput) {
         // The reader holds one 64 KiB chunk; 64 MB over the CLI's own start-up footprint is far
         // below what an unbounded read reaches before it is noticed (GBs within seconds).
         EXPECT_LT(r.peak_rss_kb, s_baseline_kb + 64 * 1024) << args;
-        // Issue 17's bound: under 100 MB all told (it grew to 6.2 GB before the limits).
+#if !defined(__SANITIZE_ADDRESS__)
+        // Issue 17's bound: under 100 MB all told (it grew to 6.2 GB before the limits). Not
+        // under ASan, whose shadow memory and quarantine add tens of MB to any run; the bound
+        // above, relative to the CLI's own start-up, still holds there.
         EXPECT_LT(r.peak_rss_kb, 100 * 1024) << args;
+#endif
     }
     expect_only(before, {}, "/dev/zero inputs");
 }
@@ -179,12 +183,13 @@ TEST_F(FileSafety, BinaryInputsMustBeRegularFiles) {
         expect_one_line_error(r, "is not a regular file", args);
         EXPECT_LT(r.peak_rss_kb, s_baseline_kb + 64 * 1024) << args;
     }
-    // An unusable cache is a note, and a coarse one is built in memory (the CSV path's rule).
+    // An unusable cache is a note, and the CSV path goes on with flann (it never builds one).
     std::ofstream(f("rgb.csv")) << "r,g,b\n0.4,0.25,0.18\n";
-    const std::string args = "invert --method cache --rgb-csv " + q(f("rgb.csv")) + " --table " + q(f("t.h5")) + " -o -";
+    const std::string args = "invert --rgb-csv " + q(f("rgb.csv")) + " --table " + q(f("t.h5")) + " -o -";
     const auto r = cli(args);
     EXPECT_EQ(r.exit_code, 0) << r.err;
     EXPECT_NE(r.err.find("is not a regular file"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("using --method flann"), std::string::npos) << r.err;
     before["rgb.csv"] = testing::slurp(f("rgb.csv"));
     expect_only(before, {}, "non-regular binary inputs");
 }

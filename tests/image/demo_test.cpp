@@ -31,7 +31,9 @@ TEST(Demo, RecoversEveryMapWithinBoundsOnTheDefaultTable) {
     o.width = o.height = 256;
     o.out_dir = dir.file("demo");
     o.progress = false;
-    const DemoReport r = run_demo(*make_inverter(InverterSetup{InverseMethod::cache}, {forward, inverse, cache}), o);
+    InverterSetup setup;
+    setup.method = InverseMethod::cache;
+    const DemoReport r = run_demo(*make_inverter(setup, {forward, inverse, cache}), o);
     std::printf("%s", format_demo_report(r).c_str());
     EXPECT_EQ(r.invert.inverted, 256u * 256u);
     EXPECT_LE(r.closure_median_de00, kDemoClosureMedianDe00);

@@ -196,9 +196,7 @@ void add_invert_command(CLI::App& app) {
             tables.forward = std::make_shared<const ForwardMap>(load_map_table(setup.table_path));
             if (o->method.empty()) {
                 tables.inverse = std::make_shared<const InverseMap>(tables.forward, setup.inverse);
-                std::string why;
-                const std::string table_path = o->table.empty() ? default_table_path() : o->table;
-                if (auto c = load_usable_cache(*tables.inverse, cache_path_for(table_path), why))
+                if (auto c = load_cache_if_usable(*tables.inverse, o->table))
                     tables.cache = std::make_shared<const RgbCache>(std::move(*c));
                 else
                     setup.method = InverseMethod::flann;
