@@ -1,9 +1,13 @@
 #include "table/table_info.h"
 
 #include <algorithm>
+#include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <sstream>
 
+#include "core/checksum.h"
+#include "core/paths.h"
 #include "table/table_io.h"
 
 namespace skinspace {
@@ -53,6 +57,36 @@ TableInfo inspect_table(const std::string& path) {
     return info;
 }
 
+ModelIdentity identify_model(const std::string& model_toml) {
+    ModelIdentity m;
+    char hex[17];
+    std::snprintf(hex, sizeof hex, "%016llx", (unsigned long long)fnv1a64(model_toml.data(), model_toml.size()));
+    m.digest_hex = hex;
+    struct Shipped {
+        const char* file;
+        const char* name;
+        const char* what;
+    };
+    static const Shipped kShipped[] = {
+        {"model.toml", "paper", "the paper's model (Aliaga et al. 2023)"},
+        {"model_calibrated.toml", "calibrated", "the calibrated model (fitted to NIST half A; config/CALIBRATION.md)"},
+    };
+    for (const Shipped& s : kShipped) {
+        std::ifstream in(config_dir() + "/" + s.file, std::ios::binary);
+        if (!in) continue;
+        std::ostringstream text;
+        text << in.rdbuf();
+        if (text.str() != model_toml) continue;
+        m.name = s.name;
+        m.description = std::string(s.what) + ", config/" + s.file;
+        return m;
+    }
+    m.name = "custom";
+    m.description = model_toml.empty() ? "unknown (the table stores no model text)"
+                                        : "custom (no shipped config has this text; `info --json` prints it as model_toml)";
+    return m;
+}
+
 std::string table_info_text(const TableInfo& i) {
     std::ostringstream o;
     o << "table: " << i.path << " (" << i.file_bytes << " bytes)\n";
@@ -74,6 +108,8 @@ std::string table_info_text(const TableInfo& i) {
     o << "\n";
     o << "standard error of R: median " << i.stderr_median << ", max " << i.stderr_max << "\n";
     const TableProvenance& p = t.provenance;
+    const ModelIdentity model = identify_model(p.model_toml);
+    o << "model: " << model.description << " (text digest " << model.digest_hex << ")\n";
     o << "walks per wavelength: " << p.walks_per_wavelength << "\nseed: " << p.seed << "\nexit boundary: " << p.boundary
       << "\ncode version: " << p.code_version << "\ncreated: " << p.created_utc << "\nMonte Carlo wall time: "
       << p.wall_time_s << " s\nbias: " << p.bias_bound << "\n";
@@ -88,6 +124,9 @@ std::string table_info_json(const TableInfo& i) {
     if (i.intact) {
         const SkinTable& t = i.table;
         const TableProvenance& p = t.provenance;
+        const ModelIdentity model = identify_model(p.model_toml);
+        o << ",\n  \"model\": {\"name\": \"" << model.name << "\", \"description\": \"" << json_escape(model.description)
+          << "\", \"digest\": \"" << model.digest_hex << "\"}";
         o << ",\n  \"nodes\": " << t.nodes() << ",\n  \"axes\": [";
         for (size_t k = 0; k < t.grid.axes.size(); ++k) {
             const Axis& a = t.grid.axes[k];

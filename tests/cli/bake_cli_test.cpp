@@ -92,8 +92,10 @@ TEST(BakeCli, InfoReportsGoodAndCorruptTables) {
     EXPECT_EQ(r.exit_code, 0) << r.err;
     EXPECT_NE(r.out.find("checksums: ok"), std::string::npos) << r.out;
     EXPECT_NE(r.out.find("walks per wavelength: 2000"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("model: the paper's model (Aliaga et al. 2023), config/model.toml"), std::string::npos) << r.out;
     r = run_cli("info --json '" + t + "'", dir.path());
     EXPECT_NE(r.out.find("\"intact\": true"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("\"name\": \"paper\""), std::string::npos) << r.out;
     EXPECT_NE(r.out.find("\"seed\": 5"), std::string::npos) << r.out;
     // Flip a byte of the stored xyz dataset (find its bytes in the file).
     SkinTable tab = read_table(t);
