@@ -15,7 +15,8 @@
 namespace skinspace {
 
 void invert_with_cache(const InverseMap& inverse, const RgbCache& cache, CacheRefine refine, const float* rgb,
-                       size_t n, InverseResult* out, double refine_above_de00, InverterStats* stats) {
+                       size_t n, InverseResult* out, double refine_above_de00, InverterStats* stats,
+                       uint8_t* outcome) {
     if (n == 0) return;
     // Scratch reused across calls (a texture calls once a strip): fresh vectors every strip
     // cost more in page faults than the lookups themselves.
@@ -111,6 +112,11 @@ void invert_with_cache(const InverseMap& inverse, const RgbCache& cache, CacheRe
     slow.clear();
     for (size_t i = 0; i < n; ++i)
         if (!taken[i]) slow.push_back(i);
+    if (outcome) {
+        for (size_t i = 0; i < n; ++i) outcome[i] = taken[i] ? kCacheOutcomeTaken : kCacheOutcomeRefined;
+        for (size_t i = 0; i < n; ++i)
+            if (!(samples[i].flags & kCacheHit)) outcome[i] = kCacheOutcomeMissed;
+    }
     if (stats) {
         stats->colors += n;
         stats->taken += n - slow.size();

@@ -40,9 +40,12 @@ struct InverterSetup {
     bool progress = false;                         // notes and cache-build progress on stderr
 };
 
-// What a batch took (method cache; zero for the others).
+// What a batch took (method cache; zero for the others), per pixel: colours, taken (the
+// lookup as is), misses; and refined_distinct, the distinct colours fitted, and
+// inverted_distinct, the distinct colours inverted at all (the rest came from the inverter's
+// memo of earlier batches or repeated a colour of the batch; 0 when no memo was used).
 struct InverterStats {
-    size_t colors = 0, taken = 0, refined_distinct = 0, misses = 0;
+    size_t colors = 0, taken = 0, refined_distinct = 0, inverted_distinct = 0, misses = 0;
 };
 
 // The loaded pieces an inverter works on; a caller that keeps them (the Python Table, a batch

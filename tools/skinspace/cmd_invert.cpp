@@ -40,12 +40,13 @@ CacheRefine parse_refine(const std::string& s) {
 void print_invert_summary(const TextureInvertSummary& s, const std::string& method, const std::string& tile) {
     std::fprintf(stderr,
                  "skinspace: %s%sinverted %llu of %llu pixels (%d x %d, %s -> working linear Rec.709, method %s): "
-                 "%llu in gamut (cache: %llu taken, %llu distinct colours refined, %llu missed), residual dE00 median %.3f p99 %.3f; bad input pixels: %llu non-finite, %llu "
+                 "%llu in gamut (cache: %llu taken, %llu missed; %llu distinct colours inverted, %llu of them fitted), residual dE00 median %.3f p99 %.3f; bad input pixels: %llu non-finite, %llu "
                  "zero or negative (flagged in_gamut 0); seconds: read %.2f convert %.2f invert %.2f write %.2f\n",
                  tile.c_str(), tile.empty() ? "" : ": ", (unsigned long long)s.inverted, (unsigned long long)s.pixels,
                  s.width, s.height, s.source_color_space.c_str(), method.c_str(), (unsigned long long)s.in_gamut,
-                 (unsigned long long)s.cache.taken, (unsigned long long)s.cache.refined_distinct,
-                 (unsigned long long)s.cache.misses, s.residual_median_de00, s.residual_p99_de00,
+                 (unsigned long long)s.cache.taken, (unsigned long long)s.cache.misses,
+                 (unsigned long long)s.cache.inverted_distinct, (unsigned long long)s.cache.refined_distinct,
+                 s.residual_median_de00, s.residual_p99_de00,
                  (unsigned long long)s.non_finite, (unsigned long long)s.non_positive, s.seconds_read, s.seconds_convert,
                  s.seconds_invert, s.seconds_write);
 }
