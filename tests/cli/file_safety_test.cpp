@@ -262,5 +262,43 @@ TEST_F(FileSafety, ForwardSpectrumIsWrittenInBlocksWithOneHeader) {
     EXPECT_EQ(rows, 5000);
 }
 
+// The MLP decoder's output streams in the same blocks (kForwardCsvRows = 4096 rows): 4 blocks
+// need no more memory than one. Holding the whole output (as before) costs ~9 MB a 1000 rows
+// with the shipped 311 wavelengths: 16384 rows were +106 MB over 4096 rows, streamed +14 MB.
+// Release only: ASan's quarantine keeps every freed block resident (up to 256 MB), and the test
+// takes ~20 s there.
+TEST_F(FileSafety, ForwardMlpSpectrumIsStreamedInBoundedMemory) {
+#if defined(__SANITIZE_ADDRESS__)
+    GTEST_SKIP() << "peak RSS of freed blocks is not meaningful under ASan (quarantine)";
+#endif
+    constexpr long kSlackKb = 32 * 1024;  // allocator slack between one block and several
+    auto params = [&](const std::string& name, int rows) {
+        std::string text = "melanin,eumelanin_ratio,blood,oxygenation,thickness_um\n";
+        for (int i = 0; i < rows; ++i) text += std::to_string(0.01 + 0.0004 * (i % 1000)) + ",0.7,0.02,0.75,100\n";
+        std::ofstream(f(name)) << text;
+    };
+    params("one_block.csv", 4096);
+    params("four_blocks.csv", 4 * 4096);
+    const std::string table = q(testing::root() + "/lut/default.h5");
+    const auto one = cli("forward --method mlp --spectrum --table " + table + " --params-csv " + q(f("one_block.csv")) +
+                         " -o " + q(f("one.csv")));
+    ASSERT_EQ(one.exit_code, 0) << one.err;
+    const auto four = cli("forward --method mlp --spectrum --table " + table + " --params-csv " +
+                           q(f("four_blocks.csv")) + " -o " + q(f("four.csv")));
+    ASSERT_EQ(four.exit_code, 0) << four.err;
+    EXPECT_LT(four.peak_rss_kb, one.peak_rss_kb + kSlackKb) << "one block " << one.peak_rss_kb << " KB";
+    std::ifstream in(f("four.csv"));
+    std::string header, line;
+    std::getline(in, header);
+    const auto commas = std::count(header.begin(), header.end(), ',');
+    EXPECT_GT(commas, 300) << "a spectrum column per wavelength";
+    int rows = 0;
+    while (std::getline(in, line)) {
+        ++rows;
+        ASSERT_EQ(std::count(line.begin(), line.end(), ','), commas) << "row " << rows;
+    }
+    EXPECT_EQ(rows, 4 * 4096);
+}
+
 }  // namespace
 }  // namespace skinspace

@@ -1,7 +1,6 @@
 // skinspace forward: skin parameters (CSV) -> colour and, optionally, spectrum (CSV).
 #include "commands.h"
 #include "core/output_policy.h"
-#include "core/atomic_file.h"
 #include "forward/forward_map.h"
 #include "inverse/forward_csv_stream.h"
 #include "inverse/maps_csv.h"
@@ -49,21 +48,25 @@ void add_forward_command(CLI::App& app) {
             return;
         }
         const SkinMlp mlp = SkinMlp::load(o->mlp.empty() ? mlp_path_for(table_path) : o->mlp, &forward.table());
-        const size_t n = in.params.size(), w = mlp.wavelengths_nm.size();
-        std::vector<float> ln_rgb(3 * n), spectra(o->spectrum ? n * w : 0);
-        mlp.decode_params(in.params.data(), n, ln_rgb.data(), o->spectrum ? spectra.data() : nullptr);
-        std::vector<ForwardColor> colors(n);
-        for (size_t i = 0; i < n; ++i) {
-            ForwardColor& c = colors[i];
-            c.rgb_linear = Eigen::Vector3d(std::exp(ln_rgb[3 * i]), std::exp(ln_rgb[3 * i + 1]), std::exp(ln_rgb[3 * i + 2]));
-            c.xyz = linear_srgb_to_xyz(c.rgb_linear);
-            c.lab = xyz_to_lab(c.xyz, forward.white_xyz());
-            // Clamped exactly as the table path decides it (the decoder clamps into the same box).
-            WarpedParams u = forward.to_warped(in.params[i]);
-            c.clamped = forward.clamp_warped(u);
-        }
-        write_file_atomically(o->output, forward_csv(in, colors, mlp.wavelengths_nm, o->spectrum ? &spectra : nullptr,
-                                                     forward.white_xyz()));
+        std::vector<float> ln_rgb;  // one block's (forward_csv_stream.h): memory bounded like the table path
+        write_forward_csv(
+            in, mlp.wavelengths_nm, forward.white_xyz(), o->spectrum,
+            [&](size_t b, size_t e, ForwardColor* colors, float* spectra) {
+                const size_t n = e - b;
+                ln_rgb.resize(3 * n);
+                mlp.decode_params(in.params.data() + b, n, ln_rgb.data(), spectra);
+                for (size_t i = 0; i < n; ++i) {
+                    ForwardColor& c = colors[i];
+                    c.rgb_linear = Eigen::Vector3d(std::exp(ln_rgb[3 * i]), std::exp(ln_rgb[3 * i + 1]),
+                                                   std::exp(ln_rgb[3 * i + 2]));
+                    c.xyz = linear_srgb_to_xyz(c.rgb_linear);
+                    c.lab = xyz_to_lab(c.xyz, forward.white_xyz());
+                    // Clamped exactly as the table path decides it (the decoder clamps into the same box).
+                    WarpedParams u = forward.to_warped(in.params[b + i]);
+                    c.clamped = forward.clamp_warped(u);
+                }
+            },
+            o->output);
     });
 }
 
