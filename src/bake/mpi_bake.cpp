@@ -3,9 +3,12 @@
 #include <chrono>
 #include <cstdint>
 #include <cstdlib>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "core/resources.h"
 
 #ifdef SKINSPACE_HAVE_MPI
 #include <mpi.h>
@@ -99,6 +102,23 @@ MpiBakeSummary run_bake_mpi(const BakeConfig& c, const BakeOptions& o) {
     MpiBakeSummary out;
     check_mpi(MPI_Comm_rank(MPI_COMM_WORLD, &out.rank), "MPI_Comm_rank");
     check_mpi(MPI_Comm_size(MPI_COMM_WORLD, &out.ranks), "MPI_Comm_size");
+
+    // Rank 0 locks the output before any work and holds the lock until the table is written, so
+    // a second bake to it (under MPI or not) fails at once. One broadcast tells every rank the
+    // outcome: on failure all stop here together, before any rank waits in the gather.
+    std::unique_ptr<OutputLock> lock;
+    std::string lock_error;
+    if (out.rank == 0) try {
+            lock = std::make_unique<OutputLock>(o.output);
+        } catch (const std::exception& e) {
+            lock_error = e.what();
+        }
+    int locked = lock_error.empty() ? 1 : 0;
+    check_mpi(MPI_Bcast(&locked, 1, MPI_INT, 0, MPI_COMM_WORLD), "MPI_Bcast");
+    if (!locked) {
+        if (out.rank == 0) throw std::runtime_error(lock_error);
+        return out;  // rank 0 reports for all
+    }
 
     BakeOptions mine = o;
     mine.shard_index = out.rank;

@@ -14,6 +14,10 @@
 // Errors: a rank that fails (bad config, unwritable output, full disk) reports its message to
 // rank 0, which throws std::runtime_error "MPI rank r of R: ..." after every rank has finished;
 // no table is written then. Only rank 0 throws for another rank's failure.
+//
+// The output lock (core/resources.h OutputLock, "OUTPUT.lock"): rank 0 takes it right after
+// MPI_Init and holds it until the table is written; when another run holds it, rank 0 throws
+// "another run is writing ..." and the other ranks return at once (no work, no deadlock).
 #include "bake/bake.h"
 
 namespace skinspace {

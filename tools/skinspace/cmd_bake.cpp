@@ -64,7 +64,7 @@ void add_bake_command(CLI::App& app) {
                                         std::to_string(c.walks_per_wavelength) + "), over the threshold of " +
                                         format_number(kConfirmWalks, 3) +
                                         " (days of CPU time); check the config's wavelength step, or give --yes");
-        std::unique_ptr<OutputLock> lock;  // MPI ranks share one output: rank 0's own checks suffice
+        std::unique_ptr<OutputLock> lock;  // under MPI rank 0 takes it and tells the others (mpi_bake.h)
         if (!launched_by_mpi()) lock = std::make_unique<OutputLock>(o->output);
         BakeOptions b;
         b.output = o->output;
