@@ -49,6 +49,31 @@ uint64_t machine_memory_bytes() {
     return total;
 }
 
+uint64_t available_memory_bytes() {
+    uint64_t avail = 0;
+    std::ifstream meminfo("/proc/meminfo");
+    for (std::string key; meminfo >> key;) {
+        unsigned long long kib = 0;
+        meminfo >> kib;
+        if (key == "MemAvailable:") {
+            avail = uint64_t(kib) * 1024;
+            break;
+        }
+        meminfo.ignore(1 << 10, '\n');
+    }
+    // In a container: what is left under its limit (v2, then v1), when smaller.
+    const char* pairs[2][2] = {{"/sys/fs/cgroup/memory.max", "/sys/fs/cgroup/memory.current"},
+                               {"/sys/fs/cgroup/memory/memory.limit_in_bytes", "/sys/fs/cgroup/memory/memory.usage_in_bytes"}};
+    for (const auto& p : pairs) {
+        const uint64_t limit = read_number(p[0]), used = read_number(p[1]);
+        if (limit == 0 || used == 0) continue;
+        const uint64_t left = limit > used ? limit - used : 0;
+        if (avail == 0 || left < avail) avail = left;
+        break;
+    }
+    return avail;
+}
+
 void check_memory_budget(uint64_t need_bytes, const std::string& what, const std::string& how_to_reduce, bool force) {
     const uint64_t have = machine_memory_bytes();
     if (force || have == 0 || need_bytes <= have) return;

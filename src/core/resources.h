@@ -13,6 +13,11 @@ namespace skinspace {
 // limit_in_bytes). 0 when it cannot be read (then memory checks pass).
 uint64_t machine_memory_bytes();
 
+// Memory this process could still take, bytes: /proc/meminfo MemAvailable, or less under a
+// cgroup limit (limit - current usage). 0 when it cannot be read. A snapshot: other processes
+// change it at any time, so callers keep a margin.
+uint64_t available_memory_bytes();
+
 // Throws std::runtime_error when `need_bytes` exceeds machine_memory_bytes() (and `force` is
 // false): "<what> needs about X GiB, this machine has Y GiB; <how_to_reduce> (or --force)".
 void check_memory_budget(uint64_t need_bytes, const std::string& what, const std::string& how_to_reduce, bool force);

@@ -16,7 +16,10 @@
 //
 // Output is atomic (LayeredExrWriter); a failure or Ctrl-C leaves no file at `output`. Strip k is
 // compressed and written on a writer thread while strip k + 1 is inverted (two sets of planes).
-// Thread-safety: runs OpenMP inside; call from one thread.
+// Thread-safety: runs OpenMP inside. Calls on different inputs and outputs may run concurrently
+// from several threads sharing one (immutable) Inverter, each thread with its own OpenMP
+// team size (what `invert` does with tiles in flight, tools/skinspace/tile_pool.h); with
+// OpenMP nesting off (the default).
 #include <cstdint>
 #include <string>
 

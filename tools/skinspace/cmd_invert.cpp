@@ -22,6 +22,7 @@
 #include "inverse/maps_csv.h"
 #include "mlp/skin_mlp.h"
 #include "batch.h"
+#include "tile_pool.h"
 #include "core/clock.h"
 #include "image/maps_layout.h"
 #include "image/udim.h"
@@ -88,6 +89,7 @@ void add_invert_command(CLI::App& app) {
         std::string table, rgb_csv, output, method, colorspace, ocio_config, mask, layer, previews, mlp, output_colorspace;
         std::string refine = "untrusted", compression = "piz", layout = "multi", exposure;
         int strip_rows = 64, zip_level = 4;
+        std::string parallel_tiles = "auto";
         double unoccluded = PosteriorOptions{}.unoccluded_fraction;
         bool quiet = false, full_float = false;
     };
@@ -130,6 +132,11 @@ void add_invert_command(CLI::App& app) {
                   "inversion's uncertainty, and faster to write)");
     cmd->add_option("--strip-rows", o->strip_rows, "image mode: rows per streamed strip (memory ~0.5 KB x width x rows, checked against the machine's)")
         ->check(CLI::Range(1, 1 << 20));
+    cmd->add_option("--parallel-tiles", o->parallel_tiles,
+                    "image mode, several inputs: tiles in flight at once, each with its share of the threads: a "
+                    "number >= 1, or auto (default: " + std::string(kAutoTilesHelp) + "); never more than the "
+                    "available memory holds (~768 bytes a pixel of strip a tile, plus its mask). Output identical "
+                    "either way");
     cmd->add_option("--unoccluded-prior", o->unoccluded,
                     "the prior that splits darkening between melanin and occlusion: the probability that a colour "
                     "carries no occlusion (o = 1); otherwise o ~ U[0.3, 1]. Towards 1, dark colours read as melanin; "
@@ -155,6 +162,7 @@ void add_invert_command(CLI::App& app) {
             throw std::invalid_argument(o->images.empty() ? "give an input image or --rgb-csv C.csv"
                                                           : "give either an input image or --rgb-csv, not both");
         const bool image = !o->images.empty();
+        const int parallel_tiles = parse_parallel_tiles(o->parallel_tiles);  // before any work
         InverterSetup setup;
         setup.method = o->method.empty() ? InverseMethod::cache : parse_inverse_method(o->method);  // throws listing the names
         InverseMethod method = setup.method;
@@ -250,10 +258,13 @@ void add_invert_command(CLI::App& app) {
             for (const BatchInput& in : inputs) sources.push_back(in.path);
             refuse_output_over_inputs(outputs, sources);
         }
+        uint64_t tile_bytes = 0;  // the largest tile's estimate, for the tiles in flight
         for (const BatchInput& in : inputs) {
             const auto probe = open_rgb_image(in.path, o->layer);
             // A strip costs ~470 bytes a pixel (measured: --strip-rows 1048576 on 4096^2, 7.9 GB).
             const double strip_px = double(probe->width()) * double(std::min(o->strip_rows, probe->height()));
+            tile_bytes = std::max(tile_bytes, tile_memory_estimate(probe->width(), probe->height(), o->strip_rows,
+                                                                   !o->mask.empty()));
             check_memory_budget(uint64_t(strip_px * 512.0),
                                 "--strip-rows " + std::to_string(o->strip_rows) + " on an image " +
                                     std::to_string(probe->width()) + " pixels wide",
@@ -276,15 +287,17 @@ void add_invert_command(CLI::App& app) {
         if (o->exposure.empty()) opt.ceiling = ceiling.get();
         ExposureHistogram seen;  // the skin of every tile at gain 1, for the warning
         BatchTotals total;
-        for (size_t t = 0; t < inputs.size(); ++t) {
+        // After the table and cache are loaded: what is left is what the tiles may take.
+        const TileConcurrency tiles = tile_concurrency(parallel_tiles, inputs.size(), tile_bytes,
+                                                       available_memory_bytes(), omp_get_max_threads());
+        if (!o->quiet && inputs.size() > 1 && tiles.in_flight > 1)
+            std::fprintf(stderr, "skinspace: %d tiles in flight, %d thread%s each (%s)\n", tiles.in_flight,
+                         tiles.threads_per_tile, tiles.threads_per_tile == 1 ? "" : "s", tiles.why.c_str());
+        // One tile: invert, previews, per-map split (on a worker thread when tiles run in parallel).
+        auto job = [&](size_t t) {
             const std::string multi = per_map ? outputs[t] + "/.all_maps.exr" : outputs[t];
             if (per_map) std::filesystem::create_directories(outputs[t]);
-            const TextureInvertSummary s = invert_texture(*inverter, inputs[t].path, multi, opt, &prepared);
-            if (!s.color_warning.empty()) std::fprintf(stderr, "skinspace: warning: %s\n", s.color_warning.c_str());
-            total.add(s);
-            seen.merge(s.exposure_hist);
-            if (!o->quiet)
-                print_invert_summary(s, inverse_method_name(method), inputs.size() > 1 ? inputs[t].path + " -> " + outputs[t] : "");
+            TextureInvertSummary s = invert_texture(*inverter, inputs[t].path, multi, opt, &prepared);
             if (!o->previews.empty()) {
                 try {
                     write_map_previews(multi, inputs.size() > 1 ? o->previews + "/" + stem_of(inputs[t].path) : o->previews);
@@ -298,7 +311,17 @@ void add_invert_command(CLI::App& app) {
                 split_maps_per_layer(multi, outputs[t], o->compression);
                 std::filesystem::remove(multi);
             }
-        }
+            return s;
+        };
+        // In input order on this thread: the same messages as a sequential run.
+        auto report = [&](size_t t, const TextureInvertSummary& s) {
+            if (!s.color_warning.empty()) std::fprintf(stderr, "skinspace: warning: %s\n", s.color_warning.c_str());
+            total.add(s);
+            seen.merge(s.exposure_hist);
+            if (!o->quiet)
+                print_invert_summary(s, inverse_method_name(method), inputs.size() > 1 ? inputs[t].path + " -> " + outputs[t] : "");
+        };
+        run_tiles_in_order<TextureInvertSummary>(inputs.size(), tiles.in_flight, tiles.threads_per_tile, job, report);
         if (!o->quiet && inputs.size() > 1) print_batch_total(total, inputs.size(), seconds_since(t_start));
         if (const std::string w = exposure_warning(seen); !w.empty()) std::fprintf(stderr, "skinspace: warning: %s\n", w.c_str());
     });
