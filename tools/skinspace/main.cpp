@@ -1,14 +1,39 @@
 // skinspace: biophysical skin parameters <-> RGB albedo <-> spectral reflectance.
 // Thin front end: parse, call the library, report. Library code throws; only this exits.
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <exception>
 #include <string>
+#include <unistd.h>
 
 #include "cli_errors.h"
 #include "commands.h"
 #include "core/paths.h"
 
+namespace {
+
+// OpenMP's idle threads busy-wait by default (libgomp: ~300,000 spins at every barrier), which
+// takes the cores the EXR writer and compression threads need: an image inversion on 2 cores
+// ran 1.7x slower (2048^2, 8.3 s vs 4.8 s with OMP_WAIT_POLICY=passive; tools/bench/
+// udim_batch_tool, perf: a third of the capture run's CPU in libgomp's spin). libgomp reads
+// the policy when it is loaded, before main, so the image commands set it and re-execute
+// themselves once. A user's own OMP_WAIT_POLICY is kept; if the re-execution fails the
+// command runs as it is.
+void prefer_passive_openmp_wait(int argc, char** argv) {
+    static const char* const kImageCommands[] = {"invert", "reconstruct", "edit", "demo"};
+    if (argc < 2 || std::getenv("OMP_WAIT_POLICY")) return;
+    bool image_command = false;
+    for (const char* c : kImageCommands) image_command |= std::strcmp(argv[1], c) == 0;
+    if (!image_command) return;
+    if (::setenv("OMP_WAIT_POLICY", "passive", 1) != 0) return;
+    ::execv("/proc/self/exe", argv);  // returns only on failure
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
+    prefer_passive_openmp_wait(argc, argv);
     CLI::App app{"skinspace: a biophysical space of skin tones (spectra 380-1000 nm, "
                  "RGB albedo, parameter maps)"};
     app.require_subcommand(1);
