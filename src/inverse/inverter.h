@@ -17,8 +17,9 @@
 //   mlp    the compact network's encoder (weights <table stem>_mlp.bin by default): no fit, no
 //          uncertainties; refine = always starts the table inverse's fit from its output.
 //
-// Thread-safety: an Inverter is immutable after construction; invert() is const and runs
-// OpenMP inside (call it from one thread at a time, or from several with OpenMP nesting off).
+// Thread-safety: an Inverter is immutable after construction except for the cache method's
+// memo of results (color_memo.h), which locks; invert() is const and runs OpenMP inside (call
+// it from one thread at a time, or from several with OpenMP nesting off).
 // Throws (factory): std::invalid_argument for bad options, std::runtime_error for files that
 // cannot be read (the messages name the file and what to do).
 #include <cstddef>

@@ -9,7 +9,7 @@
 // may have been written.)
 //
 // Thread-safety: `job` runs on worker threads concurrently with other tiles' jobs (it must only
-// share immutable state: an Inverter is, inverse/inverter.h); `report` runs on the caller's thread.
+// share immutable or locked state: an Inverter is, inverse/inverter.h); `report` runs on the caller's thread.
 #include <algorithm>
 #include <condition_variable>
 #include <cstddef>
