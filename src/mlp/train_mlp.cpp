@@ -135,6 +135,8 @@ Data make_data(const ForwardMap& f, const MlpTrainOptions& o, const MlpScaling& 
 
 }  // namespace
 
+void validate_mlp_train_options(const MlpTrainOptions& options) { validate(options); }
+
 std::string MlpTrainOptions::describe() const {
     std::ostringstream s;
     auto list = [](const std::vector<int>& v) {

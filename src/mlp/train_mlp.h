@@ -57,6 +57,10 @@ struct MlpTrainReport {
     EncoderLossParts encoder_loss; // last epoch, mean over batches
 };
 
+// Throws std::invalid_argument naming the first option outside its range (train_skin_mlp
+// calls it first; the CLI calls it before loading the table, as a usage error).
+void validate_mlp_train_options(const MlpTrainOptions& options);
+
 SkinMlp train_skin_mlp(const ForwardMap& forward, const MlpTrainOptions& options, MlpTrainReport* report = nullptr);
 
 }  // namespace skinspace

@@ -240,7 +240,7 @@ TEST_F(FileSafety, ColorRowsOfHugeValuesStayWholeAndOutOfRangeReflectanceIsWarne
 TEST_F(FileSafety, SimulateRefusesANegativeWalkCount) {
     expect_one_line_error(cli("simulate --melanin 0.05 --eumelanin-ratio 0.7 --blood 0.02 --oxygenation 0.75 "
                               "--thickness-um 100 --wavelengths 500 --walks -1"),
-                          "--walks -1 is out of range", "--walks -1");
+                          "--walks -1 is out of range", "--walks -1", testing::kUsageError);
 }
 
 TEST_F(FileSafety, ForwardSpectrumIsWrittenInBlocksWithOneHeader) {

@@ -61,9 +61,13 @@ inline std::map<std::string, std::string> snapshot(const std::string& dir) {
     return s;
 }
 
-// The one-line error contract: exit 1, exactly one stderr line, "skinspace: error: " + needle.
-inline void expect_one_line_error(const CliResult& r, const std::string& needle, const std::string& what) {
-    EXPECT_EQ(r.exit_code, 1) << what << "\n" << r.err;
+// The one-line error contract: exactly one stderr line, "skinspace: error: " + needle, and the
+// exit status: 1 (kExitRuntimeError) for what the files or the machine get wrong, 2
+// (kExitUsageError) for what the command line alone gets wrong (tools/skinspace/cli_errors.h).
+inline constexpr int kRuntimeError = 1, kUsageError = 2;
+inline void expect_one_line_error(const CliResult& r, const std::string& needle, const std::string& what,
+                                  int exit_code = kRuntimeError) {
+    EXPECT_EQ(r.exit_code, exit_code) << what << "\n" << r.err;
     EXPECT_EQ(r.err.rfind("skinspace: error: ", 0), 0u) << what << "\n" << r.err;
     EXPECT_NE(r.err.find(needle), std::string::npos) << what << ": expected '" << needle << "' in: " << r.err;
     EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << what << ": more than one line: " << r.err;

@@ -12,6 +12,7 @@
 #include <OpenImageIO/oiioversion.h>
 #include <Eigen/Core>
 
+#include "color/illuminant.h"
 #include "core/checksum.h"
 #include "core/paths.h"
 #include "inverse/rgb_cache.h"
@@ -109,6 +110,31 @@ std::string usage_error_message(const CLI::App& app, const CLI::ParseError& e, i
                " (run `skinspace help " + word + "`)";
     }
     return word + ": " + one_line(e.what()) + " (run `skinspace help " + word + "`)";
+}
+
+void check_illuminant_names(const std::vector<std::string>& names, const std::string& option) {
+    if (names.empty()) return;
+    const std::vector<std::string> valid = illuminant_names();
+    auto lower = [](std::string s) {
+        for (char& c : s) c = char(std::tolower(static_cast<unsigned char>(c)));
+        return s;
+    };
+    for (const std::string& name : names) {
+        if (std::any_of(valid.begin(), valid.end(), [&](const std::string& v) { return lower(v) == lower(name); })) continue;
+        std::string list;
+        for (const std::string& v : valid) list += (list.empty() ? "" : ", ") + v;
+        const std::string near = closest_match(name, valid);
+        throw UsageError(option + " '" + name + "' is not a known illuminant" +
+                         (near.empty() ? "" : "; did you mean '" + near + "'?") + " (valid: " + list + ")");
+    }
+}
+
+void check_tone_options(const SkinOptics& optics, const SkinParams& p, const std::vector<double>& wavelengths_nm) {
+    usage_checked([&] { optics.check_params(p); });  // only compares the values with the model's ranges
+    for (double l : wavelengths_nm)
+        if (!(l >= optics.min_wavelength_nm() && l <= optics.max_wavelength_nm()))
+            usage_checked([&] { optics.check_wavelength(l); });  // throws the range message
+    for (double l : wavelengths_nm) optics.check_wavelength(l);  // the model's own data (runtime)
 }
 
 int run_help(CLI::App& app, int argc, char** argv) {

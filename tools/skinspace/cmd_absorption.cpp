@@ -1,6 +1,7 @@
 // skinspace absorption: the layer absorption and scattering of one tone, as CSV.
 #include <cstdio>
 
+#include "cli_errors.h"
 #include "commands.h"
 #include "core/wavelength_grid.h"
 #include "physics/skin_optics.h"
@@ -26,12 +27,11 @@ void add_absorption_command(CLI::App& app) {
                     "START:STOP:STEP or a list, nm (default 380:1000:2)");
     cmd->add_option("--model", o->model, "model config (default config/model.toml)");
     cmd->callback([o]() {
+        const std::vector<double> wl = usage_checked([&] { return parse_wavelengths_nm(o->wavelengths); });
         SkinOptics optics = load_skin_optics(o->model);
         SkinParams p = o->p;
         p.thickness_um = optics.config().thickness_um.min;  // unused by the absorption
-        optics.check_params(p);
-        std::vector<double> wl = parse_wavelengths_nm(o->wavelengths);
-        for (double l : wl) optics.check_wavelength(l);
+        check_tone_options(optics, p, wl);
         std::printf("wavelength_nm,mu_a_epi_per_cm,mu_a_derm_per_cm,mu_s_per_cm,g\n");
         for (double l : wl)
             std::printf("%.9g,%.9g,%.9g,%.9g,%.9g\n", l, optics.mu_a_epidermis_per_cm(p, l),

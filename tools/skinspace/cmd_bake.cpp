@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <memory>
 
+#include "cli_errors.h"
 #include "commands.h"
 #include "core/output_policy.h"
 #include "core/format.h"
@@ -45,6 +46,14 @@ void add_bake_command(CLI::App& app) {
     cmd->add_flag("--force", o->force, "bake even when the memory estimate exceeds the machine's memory");
     cmd->add_flag("--yes", o->yes, "bake even when it is projected over the confirmation threshold (see below)");
     cmd->callback([o]() {
+        int shard_i = 0, shard_n = 1;
+        if (!o->shard.empty()) {
+            char extra;
+            if (std::sscanf(o->shard.c_str(), "%d/%d%c", &shard_i, &shard_n, &extra) != 2)
+                throw UsageError("--shard '" + o->shard + "': expected i/N, e.g. 0/4");
+            if (shard_n < 1 || shard_i < 0 || shard_i >= shard_n)
+                throw UsageError("--shard '" + o->shard + "': need 0 <= i < N, e.g. 0/4 .. 3/4");
+        }
         refuse_output_over_inputs({o->output}, {o->config});
         if (resolve_output(o->output).kind != OutputKind::replace_atomically)
             throw std::invalid_argument("bake -o '" + o->output + "': a table is written next to its checkpoints; "
@@ -71,12 +80,8 @@ void add_bake_command(CLI::App& app) {
         b.progress = !o->quiet;
         b.keep_checkpoints = o->keep;
         if (!o->shard.empty()) {
-            int i = -1, n = -1;
-            char extra;
-            if (std::sscanf(o->shard.c_str(), "%d/%d%c", &i, &n, &extra) != 2)
-                throw std::invalid_argument("--shard '" + o->shard + "': expected i/N, e.g. 0/4");
-            b.shard_index = i;
-            b.shard_count = n;
+            b.shard_index = shard_i;
+            b.shard_count = shard_n;
         }
         BakeSummary s;
         if (launched_by_mpi()) {

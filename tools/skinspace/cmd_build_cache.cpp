@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "cli_errors.h"
 #include "commands.h"
 #include "core/output_policy.h"
 #include "core/paths.h"
@@ -25,10 +26,12 @@ void add_build_cache_command(CLI::App& app) {
     };
     auto o = std::make_shared<Opts>();
     cmd->add_option("--table", o->table, "table file (default lut/default.h5)");
-    cmd->add_option("--resolution", o->resolution, "lattice points per axis, 4..512 (default 64)");
+    cmd->add_option("--resolution", o->resolution, "lattice points per axis, 4..512 (default 64)")->check(CLI::Range(4, 512));
     cmd->add_option("--min-occlusion", o->min_occlusion, "darkest occlusion the lattice covers, (0, 1] (default 0.2)");
     cmd->add_option("-o,--output", o->output, "cache file (default <table>.cache; written atomically)");
     cmd->callback([o]() {
+        if (!(o->min_occlusion > 0 && o->min_occlusion <= 1))
+            throw UsageError("--min-occlusion " + std::to_string(o->min_occlusion) + " is outside (0, 1] (default 0.2)");
         const std::string table = o->table.empty() ? default_table_path() : o->table;
         const std::string out = o->output.empty() ? cache_path_for(table) : o->output;
         refuse_output_over_inputs({out}, {table});

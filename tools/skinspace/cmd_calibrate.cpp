@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "calibrate/calibrate_run.h"
+#include "cli_errors.h"
 #include "commands.h"
 #include "core/atomic_file.h"
 #include "core/output_policy.h"
@@ -41,10 +42,14 @@ void run(const Options& o) {
     std::vector<std::string> inputs = o.spectra;
     inputs.insert(inputs.end(), o.report_on.begin(), o.report_on.end());
     if (!o.config.empty()) inputs.push_back(o.config);
-    refuse_output_over_inputs({o.output}, inputs);
     if (o.walks < 100 || o.walks > 100'000'000)
-        throw std::invalid_argument("--walks " + std::to_string(o.walks) +
-                                    " is outside [100, 1e8]; 6000 per wavelength is the default");
+        throw UsageError("--walks " + std::to_string(o.walks) + " is outside [100, 1e8]; 6000 per wavelength is the default");
+    if (o.folds < 2) throw UsageError("--folds " + std::to_string(o.folds) + " is invalid; use 2 or more");
+    if (o.bootstrap < 0 || o.bootstrap > 10000)
+        throw UsageError("--bootstrap " + std::to_string(o.bootstrap) + " is outside [0, 10000] (default 16)");
+    if (o.min_bands < 1 || o.min_bands > 10000)
+        throw UsageError("--min-bands " + std::to_string(o.min_bands) + " is outside [1, 10000] (default 12)");
+    refuse_output_over_inputs({o.output}, inputs);
     CalibrateOptions c;
     c.spectra = o.spectra;
     c.report_on = o.report_on;

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "color/spectra_color.h"
+#include "cli_errors.h"
 #include "commands.h"
 
 namespace skinspace::cli {
@@ -32,6 +33,7 @@ white of the chosen illuminant and observer; r_lin,g_lin,b_lin are linear sRGB (
 matrix, no chromatic adaptation). On any error nothing is written to stdout.)";
 
 void run(const ColorOptions& o) {
+    check_illuminant_names({o.illuminant}, "--illuminant");  // a usage error before the file is read
     // Everything is computed before anything is printed, so a failure leaves stdout empty.
     const SpectraColors colors = compute_spectra_colors(o.spectra_path, o.illuminant, o.observer);
     const std::string csv = format_spectra_colors_csv(colors);

@@ -4,6 +4,7 @@
 
 #include <omp.h>
 
+#include "cli_errors.h"
 #include "commands.h"
 #include "mlp/skin_mlp.h"
 #include "core/paths.h"
@@ -30,7 +31,7 @@ void add_demo_command(CLI::App& app) {
     cmd->callback([o, method]() {
         o->height = o->width;
         InverterSetup setup;
-        setup.method = parse_inverse_method(*method);
+        setup.method = usage_checked([&] { return parse_inverse_method(*method); });
         setup.table_path = o->table_path;
         setup.progress = o->progress;
         set_exr_threads(omp_get_max_threads());

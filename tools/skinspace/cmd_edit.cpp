@@ -3,7 +3,9 @@
 
 #include <cstdio>
 
+#include "cli_errors.h"
 #include "commands.h"
+#include "core/format.h"
 #include "maps_batch.h"
 #include "core/paths.h"
 #include "core/output_policy.h"
@@ -44,18 +46,22 @@ void add_edit_command(CLI::App& app) {
     cmd->add_option("--occlusion", o->occlusion, "e.g. =1 (remove baked shading)");
     cmd->add_option("--mask", o->mask, "weight image of the same size (0..1): where to edit");
     cmd->add_option("--feather", o->feather, "soften the mask's edges over about PX pixels");
-    cmd->add_option("--compression", o->compression, "EXR compression, lossless: zip (default), zips, piz, rle, none");
+    cmd->add_option("--compression", o->compression, "EXR compression, lossless: zip (default), zips, piz, rle, none")
+        ->check(CLI::IsMember({"zip", "zips", "piz", "rle", "none"}));
     cmd->callback([o]() {
         EditOptions opt;
-        if (!o->preset.empty()) opt.edits = preset_edits(o->preset);
+        if (!o->preset.empty()) opt.edits = usage_checked([&] { return preset_edits(o->preset); });
         const std::pair<const char*, const std::string*> maps[] = {
             {"melanin", &o->melanin},         {"eumelanin_ratio", &o->eumelanin_ratio},
             {"blood", &o->blood},             {"oxygenation", &o->oxygenation},
             {"thickness_um", &o->thickness_um}, {"occlusion", &o->occlusion}};
         for (const auto& [name, text] : maps)
-            if (!text->empty()) opt.edits.push_back(parse_param_edit(name, *text));
+            if (!text->empty()) opt.edits.push_back(usage_checked([&] { return parse_param_edit(name, *text); }));
         if (opt.edits.empty())
-            throw std::invalid_argument("no edit given: use --preset or e.g. --melanin x1.3 (see `skinspace edit --help`)");
+            throw UsageError("no edit given: use --preset or e.g. --melanin x1.3 (see `skinspace edit --help`)");
+        if (!(o->feather >= 0 && o->feather <= 1e4))
+            throw UsageError("--feather " + format_number(o->feather) + " is outside 0..10000 pixels");
+        if (o->feather > 0 && o->mask.empty()) throw UsageError("--feather needs --mask (it softens the mask's edges)");
         opt.mask_path = o->mask;
         opt.feather_px = o->feather;
         opt.exr.compression = o->compression;

@@ -1,4 +1,5 @@
 // skinspace forward: skin parameters (CSV) -> colour and, optionally, spectrum (CSV).
+#include "cli_errors.h"
 #include "commands.h"
 #include "core/output_policy.h"
 #include "core/atomic_file.h"
@@ -38,8 +39,9 @@ void add_forward_command(CLI::App& app) {
     cmd->add_option("-o,--output", o->output, "output CSV (written atomically)")->required();
     cmd->callback([o]() {
         if (o->method != "table" && o->method != "mlp")
-            throw std::invalid_argument("--method '" + o->method + "' is not one of: table, mlp");
-        if (!o->mlp.empty() && o->method != "mlp") throw std::invalid_argument("--mlp applies to --method mlp only");
+            throw UsageError("--method '" + o->method + "' is not one of: table, mlp");
+        if (!o->mlp.empty() && o->method != "mlp")
+            throw UsageError("--mlp applies to --method mlp only (give --method mlp, or drop --mlp)");
         const std::string table_path = o->table.empty() ? default_table_path() : o->table;
         refuse_output_over_inputs({o->output}, {o->params_csv, table_path, o->mlp.empty() ? mlp_path_for(table_path) : o->mlp});
         ParamsCsv in = read_params_csv(o->params_csv);

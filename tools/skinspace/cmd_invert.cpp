@@ -8,6 +8,7 @@
 #include <omp.h>
 
 #include "color/ocio_convert.h"
+#include "cli_errors.h"
 #include "commands.h"
 #include "core/output_policy.h"
 #include "core/atomic_file.h"
@@ -25,6 +26,7 @@
 #include "core/clock.h"
 #include "image/maps_layout.h"
 #include "image/udim.h"
+#include "image/working_space.h"
 
 namespace skinspace::cli {
 
@@ -34,7 +36,7 @@ CacheRefine parse_refine(const std::string& s) {
     if (s == "never") return CacheRefine::never;
     if (s == "always") return CacheRefine::always;
     if (s == "untrusted") return CacheRefine::untrusted;
-    throw std::invalid_argument("--refine '" + s + "' is not one of: never, untrusted, always");
+    throw UsageError("--refine '" + s + "' is not one of: never, untrusted, always");
 }
 
 void print_invert_summary(const TextureInvertSummary& s, const std::string& method, const std::string& tile) {
@@ -122,7 +124,8 @@ void add_invert_command(CLI::App& app) {
     cmd->add_option("--mask", o->mask, "image mode: weight image of the same size; pixels with weight <= 0.5 are not inverted");
     cmd->add_option("--layer", o->layer, "image mode: EXR layer holding R, G, B (default: the plain R, G, B)");
     cmd->add_option("--previews", o->previews, "image mode: also write a PNG preview of each map with a colour bar into DIR");
-    cmd->add_option("--compression", o->compression, "image mode: EXR compression, lossless: piz (default), zip, zips, rle, none");
+    cmd->add_option("--compression", o->compression, "image mode: EXR compression, lossless: piz (default), zip, zips, rle, none")
+        ->check(CLI::IsMember({"piz", "zip", "zips", "rle", "none"}));
     cmd->add_option("--zip-level", o->zip_level, "image mode: zip / zips effort, 1 (fastest) .. 9 (smallest); default 4")
         ->check(CLI::Range(1, 9));
     cmd->add_flag("--float", o->full_float,
@@ -152,17 +155,37 @@ void add_invert_command(CLI::App& app) {
         ->required();
     cmd->callback([o]() {
         if (o->images.empty() == o->rgb_csv.empty())
-            throw std::invalid_argument(o->images.empty() ? "give an input image or --rgb-csv C.csv"
-                                                          : "give either an input image or --rgb-csv, not both");
+            throw UsageError(o->images.empty() ? "give an input image or --rgb-csv C.csv"
+                                               : "give either an input image or --rgb-csv, not both");
         const bool image = !o->images.empty();
         InverterSetup setup;
-        setup.method = o->method.empty() ? InverseMethod::cache : parse_inverse_method(o->method);  // throws listing the names
+        // Everything the command line alone can get wrong is a usage error (exit 2), checked
+        // before any file is opened.
+        setup.method = o->method.empty() ? InverseMethod::cache
+                                         : usage_checked([&] { return parse_inverse_method(o->method); });  // lists the names
         InverseMethod method = setup.method;
         if (!o->mlp.empty() && method != InverseMethod::mlp)
-            throw std::invalid_argument("--mlp applies to --method mlp only");
+            throw UsageError("--mlp applies to --method mlp only (give --method mlp, or drop --mlp)");
         setup.table_path = o->table;
         setup.mlp_path = o->mlp;
         setup.refine = parse_refine(o->refine);
+        if (o->refine != "untrusted" && method != InverseMethod::cache && method != InverseMethod::mlp)
+            throw UsageError("--refine applies to --method cache and mlp only");
+        if (o->unoccluded != PosteriorOptions{}.unoccluded_fraction && method == InverseMethod::mlp)
+            throw UsageError("--unoccluded-prior applies to --method flann and cache (the MLP learnt its own)");
+        const ExposureChoice exposure =
+            o->exposure.empty() ? ExposureChoice{} : usage_checked([&] { return parse_exposure(o->exposure); });
+        if (!image && (!o->mask.empty() || !o->layer.empty() || !o->previews.empty() || !o->ocio_config.empty() ||
+                       !o->output_colorspace.empty() || o->layout != "multi"))
+            throw UsageError("--mask, --layer, --previews, --ocio-config, --output-colorspace and --layout apply to an "
+                             "input image only (not to --rgb-csv)");
+        // A --colorspace / --output-colorspace the config lacks: a usage error before any image
+        // is read (opening the config itself is a runtime matter: a file).
+        if (image && (!o->colorspace.empty() || !o->output_colorspace.empty())) {
+            const auto config = open_working_config(o->ocio_config);
+            for (const std::string* space : {&o->colorspace, &o->output_colorspace})
+                if (!space->empty()) usage_checked([&] { return config->canonical_name(*space); });
+        }
         {
             // Before any work: -o naming an input would destroy it (an image, table, cache, weights).
             const std::string table_path = o->table.empty() ? default_table_path() : o->table;
@@ -172,20 +195,13 @@ void add_invert_command(CLI::App& app) {
             refuse_output_over_inputs({o->output}, sources);
         }
         if (!o->previews.empty()) prepare_previews_dir(o->previews);
-        if (o->refine != "untrusted" && method != InverseMethod::cache && method != InverseMethod::mlp)
-            throw std::invalid_argument("--refine applies to --method cache and mlp only");
         setup.inverse.posterior.unoccluded_fraction = o->unoccluded;
-        if (o->unoccluded != PosteriorOptions{}.unoccluded_fraction && method == InverseMethod::mlp)
-            throw std::invalid_argument("--unoccluded-prior applies to --method flann and cache (the MLP learnt its own)");
         setup.progress = !o->quiet;
-        const ExposureChoice exposure = o->exposure.empty() ? ExposureChoice{} : parse_exposure(o->exposure);
-        if (!image && (!o->mask.empty() || !o->layer.empty() || !o->previews.empty() || !o->ocio_config.empty()))
-            throw std::invalid_argument("--mask, --layer, --previews and --ocio-config apply to an input image only");
 
         if (!image) {
             ColorSpaceConverter converter;
             const std::string space = o->colorspace.empty() ? kWorkingColorSpace : o->colorspace;
-            const std::string src = converter.canonical_name(space);  // throws listing the valid names
+            const std::string src = usage_checked([&] { return converter.canonical_name(space); });  // lists the names
             RgbCsv in = read_rgb_csv(o->rgb_csv);
             std::vector<float> working = in.rgb;
             if (src != converter.canonical_name(kWorkingColorSpace))

@@ -5,6 +5,7 @@
 
 #include <cstdio>
 
+#include "cli_errors.h"
 #include "commands.h"
 #include "maps_batch.h"
 #include "core/paths.h"
@@ -12,6 +13,8 @@
 #include "image/exr_layers.h"
 #include "image/udim.h"
 #include "image/reconstruct.h"
+#include "image/working_space.h"
+#include "color/illuminant.h"
 #include "inverse/maps_csv.h"
 
 namespace skinspace::cli {
@@ -43,19 +46,27 @@ void add_reconstruct_command(CLI::App& app) {
     cmd->add_option("--illuminant", o->illuminants,
                     "comma-separated CIE illuminants for extra renders, e.g. A,FL11,LED-B3 (see `skinspace color --help`)");
     cmd->add_option("--occlusion", o->occlusion, "keep (default: reproduces the input) or remove (de-lit albedo)");
-    cmd->add_option("--compression", o->compression, "EXR compression, lossless: zip (default), zips, piz, rle, none");
+    cmd->add_option("--compression", o->compression, "EXR compression, lossless: zip (default), zips, piz, rle, none")
+        ->check(CLI::IsMember({"zip", "zips", "piz", "rle", "none"}));
     cmd->add_flag("-q,--quiet", o->quiet, "no progress on stderr");
     cmd->callback([o]() {
         ReconstructOptions opt;
         if (o->occlusion != "keep" && o->occlusion != "remove")
-            throw std::invalid_argument("--occlusion '" + o->occlusion + "' is not one of: keep, remove");
+            throw UsageError("--occlusion '" + o->occlusion + "' is not one of: keep, remove");
         opt.keep_occlusion = o->occlusion == "keep";
         opt.color_space = o->colorspace;
         opt.ocio_config = o->ocio_config;
-        if (!o->bands.empty()) opt.bands_nm = parse_band_list(o->bands);
+        if (!o->bands.empty()) opt.bands_nm = usage_checked([&] { return parse_band_list(o->bands); });
         std::stringstream ss(o->illuminants);
         for (std::string item; std::getline(ss, item, ',');)
             if (!item.empty()) opt.illuminants.push_back(item);
+        check_illuminant_names(opt.illuminants, "--illuminant");
+        // A space the config lacks: a usage error before any file is read (the config's own
+        // failures stay runtime errors).
+        if (!o->colorspace.empty()) {
+            const auto config = open_working_config(o->ocio_config);
+            usage_checked([&] { return config->canonical_name(o->colorspace); });
+        }
         opt.progress = !o->quiet;
         opt.exr.compression = o->compression;
         set_exr_threads(omp_get_max_threads());

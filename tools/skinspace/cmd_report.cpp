@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "cli_errors.h"
 #include "commands.h"
 #include "core/output_policy.h"
 #include "core/paths.h"
@@ -61,10 +62,10 @@ void run(const ReportOptions& o) {
     std::vector<std::string> inputs = o.spectra;
     inputs.insert(inputs.end(), o.maps.begin(), o.maps.end());
     inputs.push_back(o.table.empty() ? default_table_path() : o.table);
+    if (o.kind == "similarity" && o.spectra.empty() && o.maps.empty())
+        throw UsageError("report similarity needs measured spectra: --spectra A.csv [B.csv ...] (or --maps M.exr)");
     refuse_output_over_inputs({o.output, report_json_path(o.output)}, inputs);
     const auto t0 = std::chrono::steady_clock::now();
-    if (o.kind == "similarity" && o.spectra.empty() && o.maps.empty())
-        throw std::invalid_argument("report similarity needs measured spectra: --spectra A.csv [B.csv ...] (or --maps M.exr)");
     for (const std::string& m : o.maps) LayeredExrReader probe(m);  // a bad maps file fails early
     // Everything that can fail cheaply is checked before the table is loaded.
     const std::string python = find_plot_python();

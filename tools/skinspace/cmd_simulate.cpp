@@ -1,6 +1,7 @@
 // skinspace simulate: Monte Carlo reflectance spectrum of one tone, CSV on stdout.
 #include <cstdio>
 
+#include "cli_errors.h"
 #include "commands.h"
 #include "core/wavelength_grid.h"
 #include "bake/simulate_tone.h"
@@ -31,19 +32,22 @@ void add_simulate_command(CLI::App& app) {
     cmd->add_option("--wavelengths", o->wavelengths, "START:STOP:STEP or list, nm (default 380:1000:2)");
     cmd->add_option("--model", o->model, "model config (default config/model.toml)");
     cmd->callback([o]() {
+        // The options first (usage errors, exit 2), then the model file (runtime errors).
+        if (!o->boundary.empty() && o->boundary != "fresnel" && o->boundary != "index-matched" && o->boundary != "index_matched")
+            throw UsageError("--boundary '" + o->boundary + "' is not one of: index-matched, fresnel");
+        if (o->walks < 100) throw UsageError("--walks " + std::to_string(o->walks) + " is too few (>= 100)");
+        // A negative --walks wraps to ~1.8e19 in the unsigned option: refuse it by its size.
+        if (o->walks > (1ull << 40))
+            throw UsageError("--walks " + std::to_string((long long)o->walks) +
+                             " is out of range: give 100 .. 1099511627776 walks per wavelength");
+        const Estimator estimator = usage_checked([&] { return parse_estimator(o->estimator); });
+        const std::vector<double> wavelengths = usage_checked([&] { return parse_wavelengths_nm(o->wavelengths); });
         SkinOptics optics = load_skin_optics(o->model);
+        check_tone_options(optics, o->p, wavelengths);
         ExitBoundary b = optics.config().exit;
         if (o->boundary == "fresnel") b = ExitBoundary::Fresnel;
         else if (o->boundary == "index-matched" || o->boundary == "index_matched") b = ExitBoundary::IndexMatched;
-        else if (!o->boundary.empty())
-            throw std::invalid_argument("--boundary '" + o->boundary + "' is not one of: index-matched, fresnel");
-        if (o->walks < 100) throw std::invalid_argument("--walks " + std::to_string(o->walks) + " is too few (>= 100)");
-        // A negative --walks wraps to ~1.8e19 in the unsigned option: refuse it by its size.
-        if (o->walks > (1ull << 40))
-            throw std::invalid_argument("--walks " + std::to_string((long long)o->walks) +
-                                        " is out of range: give 100 .. 1099511627776 walks per wavelength");
-        ToneSimulation s = simulate_tone(optics, o->p, parse_wavelengths_nm(o->wavelengths), o->walks,
-                                         parse_estimator(o->estimator), b, o->seed);
+        ToneSimulation s = simulate_tone(optics, o->p, wavelengths, o->walks, estimator, b, o->seed);
         std::printf("wavelength_nm,R,stderr\n");
         for (size_t i = 0; i < s.wavelengths_nm.size(); ++i)
             std::printf("%.9g,%.9g,%.9g\n", s.wavelengths_nm[i], s.estimates[i].R, s.estimates[i].R_stderr);

@@ -2,6 +2,7 @@
 #include <cstdio>
 #include <memory>
 
+#include "cli_errors.h"
 #include "commands.h"
 #include "core/output_policy.h"
 #include "core/paths.h"
@@ -46,6 +47,7 @@ void add_train_mlp_command(CLI::App& app) {
         const std::string out = o->output.empty() ? mlp_path_for(table_path) : o->output;
         refuse_output_over_inputs({out}, {table_path});
         o->train.progress = !o->quiet;
+        usage_checked([&] { validate_mlp_train_options(o->train); });  // before the table loads
         const ForwardMap forward(load_map_table(o->table));
         MlpTrainReport rep;
         const SkinMlp mlp = train_skin_mlp(forward, o->train, &rep);

@@ -14,9 +14,11 @@ int main(int argc, char** argv) {
     app.require_subcommand(1);
     app.set_version_flag("--version", [] { return skinspace::cli::version_text(); });
     app.footer("Run `skinspace help COMMAND` for a command's options.\n"
-               "Exit status: 0 success; 1 runtime error (unreadable input, bad table, a value a command rejects); "
-               "2 usage error (unknown command or option, missing or malformed argument). Errors are one line on "
-               "stderr: `skinspace: error: ...`.");
+               "Exit status: 0 success; 1 runtime error (what only the files or the machine show: an input missing, "
+               "unreadable, damaged or too large, bad values inside a file, an output that cannot be written or is an "
+               "input, not enough memory); 2 usage error (what the command line alone shows: an unknown command or "
+               "option, a missing, malformed or out-of-range value, a choice not offered, options that conflict or do "
+               "not apply). Errors are one line on stderr: `skinspace: error: ...`.");
     skinspace::cli::add_color_command(app);
     skinspace::cli::add_absorption_command(app);
     skinspace::cli::add_simulate_command(app);
@@ -40,10 +42,14 @@ int main(int argc, char** argv) {
         std::fflush(stdout);
         std::fprintf(stderr, "skinspace: error: %s\n", skinspace::cli::usage_error_message(app, e, argc, argv).c_str());
         return skinspace::cli::kExitUsageError;
+    } catch (const skinspace::cli::UsageError& e) {  // a bad value or combination found after parsing
+        std::fflush(stdout);
+        std::fprintf(stderr, "skinspace: error: %s\n", e.what());
+        return skinspace::cli::kExitUsageError;
     } catch (const std::exception& e) {
         std::fflush(stdout);
         std::fprintf(stderr, "skinspace: error: %s\n", e.what());
-        return 1;
+        return skinspace::cli::kExitRuntimeError;
     }
     return 0;
 }
