@@ -18,6 +18,7 @@
 #include "color/srgb.h"
 #include "core/atomic_file.h"
 #include "core/checksum.h"
+#include "core/output_policy.h"
 #include "core/paths.h"
 #include "core/progress.h"
 #include "mc/white.h"
@@ -60,7 +61,8 @@ void check_wavelengths(const BakeConfig& c, const SkinOptics& optics) {
 }
 
 void check_writable(const std::string& output) {
-    fs::path p(output);
+    check_output_folder(output);  // through symlinks: a link into a missing folder fails here
+    fs::path p(resolve_output(output).path);
     fs::path dir = p.parent_path().empty() ? fs::path(".") : p.parent_path();
     if (!fs::is_directory(dir))
         throw std::runtime_error("output folder '" + dir.string() + "' does not exist; create it or choose another -o");

@@ -86,6 +86,17 @@ void refuse_output_over_inputs(const std::vector<std::string>& outputs, const st
     }
 }
 
+void check_output_folder(const std::string& requested) {
+    const OutputTarget t = resolve_output(requested);  // refuses a directory, a symlink loop
+    if (t.kind != OutputKind::replace_atomically) return;
+    const fs::path p = t.path;
+    const fs::path dir = p.parent_path().empty() ? fs::path(".") : p.parent_path();
+    std::error_code ec;
+    if (!fs::is_directory(dir, ec))
+        throw std::runtime_error("output '" + requested + "': the folder '" + dir.string() +
+                                 "' does not exist; create it or choose another -o");
+}
+
 int remove_stale_temporaries(const std::string& path) {
     const fs::path p = path;
     const std::string dir = p.parent_path().empty() ? std::string(".") : p.parent_path().string();

@@ -38,6 +38,11 @@ OutputTarget resolve_output(const std::string& requested);
 // `inputs`. Empty names, "-" and paths that do not exist are skipped.
 void refuse_output_over_inputs(const std::vector<std::string>& outputs, const std::vector<std::string>& inputs);
 
+// For commands with long work before their only write (bake, build-cache, train-mlp): throws
+// std::runtime_error, naming the path, when `requested` is a directory or the folder its bytes
+// would go to (through symlinks) does not exist, so that the failure comes before the work.
+void check_output_folder(const std::string& requested);
+
 // Removes "<name>.tmp.<pid>.<n>" siblings of `path` (the temporaries of core/atomic_file.h)
 // whose process no longer exists (a run killed by SIGKILL or a power cut). Temporaries of
 // live processes, and any other file, are left alone. Returns how many were removed. (A pid is

@@ -66,7 +66,9 @@ ParamEdit parse_param_edit(const std::string& map_name, const std::string& text)
         if (map_name == kMapNames[i]) e.map = i;
     if (e.map < 0) throw std::invalid_argument("no map '" + map_name + "' to edit (maps: " + map_list() + ")");
     const std::string form = " (use x1.3 to multiply, +0.02 or -0.02 to add, =0.6 to set)";
-    if (text.size() < 2) throw std::invalid_argument("--" + map_name + " '" + text + "' is not an edit" + form);
+    std::string flag = "--" + map_name;  // as the user typed it: --thickness-um edits thickness_um
+    std::replace(flag.begin(), flag.end(), '_', '-');
+    if (text.size() < 2) throw std::invalid_argument(flag + " '" + text + "' is not an edit" + form);
     std::string number = text.substr(1);
     switch (text[0]) {
         case 'x':
@@ -74,17 +76,17 @@ ParamEdit parse_param_edit(const std::string& map_name, const std::string& text)
         case '+': e.op = '+'; break;
         case '-': e.op = '+'; number = text; break;
         case '=': e.op = '='; break;
-        default: throw std::invalid_argument("--" + map_name + " '" + text + "' is not an edit" + form);
+        default: throw std::invalid_argument(flag + " '" + text + "' is not an edit" + form);
     }
     try {
         size_t used = 0;
         e.value = std::stod(number, &used);
         if (used != number.size() || !std::isfinite(e.value)) throw std::invalid_argument(number);
     } catch (const std::exception&) {
-        throw std::invalid_argument("--" + map_name + " '" + text + "': '" + number + "' is not a number" + form);
+        throw std::invalid_argument(flag + " '" + text + "': '" + number + "' is not a number" + form);
     }
     if (e.op == 'x' && e.value < 0)
-        throw std::invalid_argument("--" + map_name + " '" + text + "': a factor must be >= 0");
+        throw std::invalid_argument(flag + " '" + text + "': a factor must be >= 0");
     return e;
 }
 

@@ -47,8 +47,12 @@ void validate(const MlpTrainOptions& o) {
     check(o.box_min_occlusion > 0 && o.box_min_occlusion <= o.min_occlusion,
           "box_min_occlusion = " + std::to_string(o.box_min_occlusion) + " must be in (0, min_occlusion]");
     check(o.box_margin >= 0 && o.box_margin <= 0.5, "box_margin = " + std::to_string(o.box_margin) + " is outside [0, 0.5]");
-    check(o.loss.param >= 0 && o.loss.cycle >= 0 && o.loss.smooth >= 0 && o.loss.smooth_step > 0,
-          "loss weights must be >= 0 and smooth_step > 0");
+    // (Each test also fails for NaN; the upper bounds refuse infinities.)
+    check(o.loss.param >= 0 && o.loss.cycle >= 0 && o.loss.smooth >= 0 && o.loss.smooth_step > 0 &&
+              std::isfinite(o.loss.param + o.loss.cycle + o.loss.smooth + o.loss.smooth_step),
+          "loss weights must be finite and >= 0, and smooth_step > 0");
+    check(o.color_weight >= 0 && std::isfinite(o.color_weight),
+          "color_weight = " + std::to_string(o.color_weight) + " must be finite and >= 0");
     for (int h : o.encoder_hidden) check(h >= 1 && h <= 1024, "encoder hidden size " + std::to_string(h) + " outside 1..1024");
     for (int h : o.decoder_hidden) check(h >= 1 && h <= 1024, "decoder hidden size " + std::to_string(h) + " outside 1..1024");
 }

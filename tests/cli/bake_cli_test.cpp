@@ -146,7 +146,7 @@ TEST(SimulateCli, WhiteAndAnalogAgreeForOneTone) {
     }
     EXPECT_EQ(rows, 3);
     auto bad = run_cli("simulate --melanin 2 --eumelanin-ratio 0.7 --blood 0.05 --oxygenation 0.8 --thickness-um 80", dir.path());
-    EXPECT_EQ(bad.exit_code, 1);
+    EXPECT_EQ(bad.exit_code, 2);  // a value of the command line: a usage error
     EXPECT_NE(bad.err.find("melanin = 2 is outside the model range [0.001, 1]"), std::string::npos) << bad.err;
     EXPECT_TRUE(bad.out.empty());
 }

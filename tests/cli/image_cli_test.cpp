@@ -80,10 +80,12 @@ protected:
     }
     static void TearDownTestSuite() { s_dir.reset(); }
     testing::CliResult cli(const std::string& args) { return run_cli(args + " --table " + q(s_table), m_dir.path()); }
-    // Runs a failing command: exit 1, one "skinspace: error:" line containing `needle`, no output.
-    void expect_clean_failure(const std::string& args, const std::string& output, const std::string& needle) {
+    // Runs a failing command: exit `exit_code` (1 runtime, 2 usage), one "skinspace: error:" line
+    // containing `needle`, no output.
+    void expect_clean_failure(const std::string& args, const std::string& output, const std::string& needle,
+                              int exit_code = 1) {
         auto r = cli(args);
-        EXPECT_EQ(r.exit_code, 1) << args << "\n" << r.err;
+        EXPECT_EQ(r.exit_code, exit_code) << args << "\n" << r.err;
         EXPECT_NE(r.err.find("skinspace: error:"), std::string::npos) << r.err;
         EXPECT_NE(r.err.find(needle), std::string::npos) << "expected '" << needle << "' in: " << r.err;
         EXPECT_FALSE(fs::exists(output)) << args;
@@ -168,7 +170,7 @@ TEST_F(ImageCli, BadInputsAreOneLineErrorsWithNoPartialOutput) {
     expect_clean_failure("invert " + q(m_dir.file("nope.png")) + " -o " + q(out), out, "nope.png");
     write_png(m_dir.file("grey.png"), 8, 8, 1);
     expect_clean_failure("invert " + q(m_dir.file("grey.png")) + " -o " + q(out), out, "1 channel");
-    expect_clean_failure("invert " + q(good) + " -o " + q(out) + " --colorspace 'Rec.2020 Gamma'", out, "ACEScg");
+    expect_clean_failure("invert " + q(good) + " -o " + q(out) + " --colorspace 'Rec.2020 Gamma'", out, "ACEScg", 2);
     // Unwritable output location.
     expect_clean_failure("invert " + q(good) + " -o " + q(m_dir.file("no/dir/out.exr")), m_dir.file("no/dir/out.exr"),
                          "out.exr");
@@ -181,10 +183,10 @@ TEST_F(ImageCli, BadInputsAreOneLineErrorsWithNoPartialOutput) {
     // Bad edit text and unknown preset.
     const std::string maps = m_dir.file("maps.exr");
     ASSERT_EQ(cli("invert " + q(good) + " -o " + q(maps) + " -q").exit_code, 0);
-    expect_clean_failure("edit " + q(maps) + " -o " + q(out) + " --melanin 1.3", out, "x1.3 to multiply");
-    expect_clean_failure("edit " + q(maps) + " -o " + q(out) + " --preset sunburn", out, "tan, blush, pallor, deocclude");
+    expect_clean_failure("edit " + q(maps) + " -o " + q(out) + " --melanin 1.3", out, "x1.3 to multiply", 2);
+    expect_clean_failure("edit " + q(maps) + " -o " + q(out) + " --preset sunburn", out, "tan, blush, pallor, deocclude", 2);
     expect_clean_failure("reconstruct " + q(maps) + " -o " + q(out) + " --bands 1200", out, "outside the table");
-    expect_clean_failure("reconstruct " + q(maps) + " -o " + q(out) + " --illuminant D99", out, "D99");
+    expect_clean_failure("reconstruct " + q(maps) + " -o " + q(out) + " --illuminant D99", out, "D99", 2);
 }
 
 TEST_F(ImageCli, CtrlCLeavesNoPartialFile) {

@@ -307,7 +307,7 @@ TEST_F(MapsCli, BadInputsAreClearErrorsAndWriteNothing) {
 TEST_F(MapsCli, UnknownColourSpaceAndMethodAreClearErrors) {
     std::string in = write("rgb.csv", "r,g,b\n0.4,0.25,0.2\n"), out = m_dir.file("out.csv");
     auto r = cli("invert --colorspace 'Linear Rec.907' --rgb-csv " + q(in) + " -o " + q(out));
-    EXPECT_EQ(r.exit_code, 1);
+    EXPECT_EQ(r.exit_code, 2);  // usage errors: the command line alone is wrong
     EXPECT_NE(r.err.find("'Linear Rec.907'"), std::string::npos) << r.err;
     EXPECT_NE(r.err.find("'Linear Rec.709 (sRGB)'"), std::string::npos) << "lists the valid names: " << r.err;
     EXPECT_NE(r.err.find("'ACEScg'"), std::string::npos) << r.err;
@@ -316,7 +316,7 @@ TEST_F(MapsCli, UnknownColourSpaceAndMethodAreClearErrors) {
     // No weights next to the test table: the error names the file it looked for.
     EXPECT_NE(r.err.find("_mlp.bin: cannot open MLP weights file"), std::string::npos) << r.err;
     r = cli("invert --method hsv --rgb-csv " + q(in) + " -o " + q(out));
-    EXPECT_EQ(r.exit_code, 1);
+    EXPECT_EQ(r.exit_code, 2);
     EXPECT_NE(r.err.find("not one of: cache, flann, mlp"), std::string::npos) << r.err;
     EXPECT_FALSE(fs::exists(out));
 }
@@ -343,10 +343,10 @@ TEST_F(MapsCli, InvertByCacheLoadsTheTablesCache) {
     fs::remove(s_table + ".cache");
     // (A cache of another table is refused: tests/inverse/rgb_cache_test.cpp.)
     r = cli("invert --method flann --refine never --rgb-csv " + q(in) + " -o " + q(out));
-    EXPECT_EQ(r.exit_code, 1);
+    EXPECT_EQ(r.exit_code, 2);  // usage errors
     EXPECT_NE(r.err.find("--refine applies to --method cache and mlp only"), std::string::npos) << r.err;
     r = cli("invert --method cache --refine sometimes --rgb-csv " + q(in) + " -o " + q(out));
-    EXPECT_EQ(r.exit_code, 1);
+    EXPECT_EQ(r.exit_code, 2);
     EXPECT_NE(r.err.find("not one of: never, untrusted, always"), std::string::npos) << r.err;
 }
 

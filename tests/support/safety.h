@@ -46,18 +46,26 @@ inline MeasuredResult run_measured(const std::string& args, const std::string& s
 
 // Every entry of `dir` (recursively; symlinks and nodes not followed) -> its bytes (regular
 // files) or a tag of its type, so a test can say "nothing changed, nothing was added".
-inline std::map<std::string, std::string> snapshot(const std::string& dir) {
-    std::map<std::string, std::string> s;
-    for (const auto& e : std::filesystem::recursive_directory_iterator(dir)) {
-        const auto st = e.symlink_status();
-        const std::string name = std::filesystem::relative(e.path(), dir).string();
+// (Recursion by hand: a symlink loop in `dir` is an entry like any other, never resolved.)
+inline void snapshot_into(const std::filesystem::path& root, const std::filesystem::path& dir,
+                          std::map<std::string, std::string>& s) {
+    for (const auto& e : std::filesystem::directory_iterator(dir)) {
+        const auto st = std::filesystem::symlink_status(e.path());
+        const std::string name = e.path().lexically_relative(root).string();
         if (std::filesystem::is_symlink(st)) s[name] = "symlink -> " + std::filesystem::read_symlink(e.path()).string();
         else if (std::filesystem::is_regular_file(st)) s[name] = slurp(e.path().string());
-        else if (std::filesystem::is_directory(st)) s[name] = "<dir>";
+        else if (std::filesystem::is_directory(st)) {
+            s[name] = "<dir>";
+            snapshot_into(root, e.path(), s);
+        }
         else if (std::filesystem::is_character_file(st)) s[name] = "<char device>";
         else if (std::filesystem::is_fifo(st)) s[name] = "<fifo>";
         else s[name] = "<other>";
     }
+}
+inline std::map<std::string, std::string> snapshot(const std::string& dir) {
+    std::map<std::string, std::string> s;
+    snapshot_into(dir, dir, s);
     return s;
 }
 

@@ -27,7 +27,7 @@ _skinspace() {
         info) opts="--json" ;;
         forward) opts="--table --params-csv --spectrum --method --mlp -o --output" ;;
         invert) opts="--table --rgb-csv --colorspace --ocio-config --output-colorspace --method --mlp --refine --mask --layer --previews --compression --zip-level --float --strip-rows --unoccluded-prior --layout --exposure -q --quiet -o --output" ;;
-        build-cache) opts="--table --resolution --min-occlusion -o --output" ;;
+        build-cache) opts="--table --resolution --min-occlusion -o --output -q --quiet" ;;
         reconstruct) opts="-o --output --table --force-table --output-colorspace --colorspace --ocio-config --bands --illuminant --occlusion --compression -q --quiet" ;;
         edit) opts="-o --output --table --force-table --preset --melanin --eumelanin-ratio --blood --oxygenation --thickness-um --occlusion --mask --feather --compression" ;;
         demo) opts="-o --output --table --size --seed --method --previews -q --quiet" ;;

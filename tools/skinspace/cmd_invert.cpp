@@ -111,7 +111,7 @@ void add_invert_command(CLI::App& app) {
     cmd->add_option("--output-colorspace", o->output_colorspace,
                     "image mode: OCIO space of the maps' albedo (R, G, B and albedo.*), e.g. ACEScg; the EXR's "
                     "colorSpace and chromaticities match (default: the working \"Linear Rec.709 (sRGB)\")");
-    cmd->add_option("--method", o->method,
+    CLI::Option* method_opt = cmd->add_option("--method", o->method,
                     "cache (default): trilinear lookup in the RGB cache <table>.cache (for images built and saved "
                     "when absent; for CSV used when present, else flann), the fit where the cache cell is untrusted; flann: kNN over the "
                     "table colours + the fit for every distinct colour; mlp: the compact network's encoder (weights "
@@ -153,7 +153,7 @@ void add_invert_command(CLI::App& app) {
                     "output (maps EXR for an image, CSV for --rgb-csv; written atomically). With several inputs or a "
                     "pattern: the same tile token (maps.<UDIM>.exr), {stem} (out/{stem}_maps.exr) or a folder (out/)")
         ->required();
-    cmd->callback([o]() {
+    cmd->callback([o, method_opt]() {
         if (o->images.empty() == o->rgb_csv.empty())
             throw UsageError(o->images.empty() ? "give an input image or --rgb-csv C.csv"
                                                : "give either an input image or --rgb-csv, not both");
@@ -161,6 +161,8 @@ void add_invert_command(CLI::App& app) {
         InverterSetup setup;
         // Everything the command line alone can get wrong is a usage error (exit 2), checked
         // before any file is opened.
+        if (method_opt->count() > 0 && o->method.empty())  // "" means the default only when not given
+            throw UsageError("--method '' is not one of: " + inverse_method_names());
         setup.method = o->method.empty() ? InverseMethod::cache
                                          : usage_checked([&] { return parse_inverse_method(o->method); });  // lists the names
         InverseMethod method = setup.method;
@@ -169,6 +171,8 @@ void add_invert_command(CLI::App& app) {
         setup.table_path = o->table;
         setup.mlp_path = o->mlp;
         setup.refine = parse_refine(o->refine);
+        if (!(o->unoccluded >= 0 && o->unoccluded < 1))  // CLI::Range lets NaN through
+            throw UsageError("--unoccluded-prior " + std::to_string(o->unoccluded) + " is outside [0, 1) (default 0.5)");
         if (o->refine != "untrusted" && method != InverseMethod::cache && method != InverseMethod::mlp)
             throw UsageError("--refine applies to --method cache and mlp only");
         if (o->unoccluded != PosteriorOptions{}.unoccluded_fraction && method == InverseMethod::mlp)

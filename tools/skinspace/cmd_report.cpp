@@ -67,10 +67,11 @@ void run(const ReportOptions& o) {
     refuse_output_over_inputs({o.output, report_json_path(o.output)}, inputs);
     const auto t0 = std::chrono::steady_clock::now();
     for (const std::string& m : o.maps) LayeredExrReader probe(m);  // a bad maps file fails early
-    // Everything that can fail cheaply is checked before the table is loaded.
-    const std::string python = find_plot_python();
+    // Everything that can fail cheaply is checked before the table is loaded: the user's
+    // inputs first, then the plotting environment.
     std::vector<MeasuredSet> sets;
     for (const std::string& path : o.spectra) sets.push_back(load_measured_set(path));
+    const std::string python = find_plot_python();
     for (size_t i = 0; i < sets.size(); ++i) print_notes(o.spectra[i], sets[i].spectra.notes, o.quiet);
     const ReportTable table = load_report_table(o.table);
     for (const std::string& m : o.maps) {

@@ -48,6 +48,7 @@ void add_train_mlp_command(CLI::App& app) {
         refuse_output_over_inputs({out}, {table_path});
         o->train.progress = !o->quiet;
         usage_checked([&] { validate_mlp_train_options(o->train); });  // before the table loads
+        check_output_folder(out);  // before the training
         const ForwardMap forward(load_map_table(o->table));
         MlpTrainReport rep;
         const SkinMlp mlp = train_skin_mlp(forward, o->train, &rep);

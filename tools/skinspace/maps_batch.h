@@ -10,6 +10,7 @@
 #include "core/output_policy.h"
 #include "core/paths.h"
 #include "image/exr_layers.h"
+#include "image/map_layers.h"
 #include "image/maps_check.h"
 #include "image/udim.h"
 #include "inverse/maps_csv.h"
@@ -35,7 +36,7 @@ void run_maps_batch(const MapsBatch& b, Render&& render) {
     sources.push_back(table_path);
     for (const BatchInput& in : inputs) sources.push_back(in.path);
     refuse_output_over_inputs(outputs, sources);  // before any work
-    for (const BatchInput& in : inputs) LayeredExrReader probe(in.path);  // bad maps fail before the table loads
+    for (const BatchInput& in : inputs) require_maps_layers(LayeredExrReader(in.path));  // before the table loads
     const ForwardMap forward(load_map_table(b.table));
     for (size_t t = 0; t < inputs.size(); ++t) {
         // Maps of another table would be rendered with the wrong spectra: refused before work.
