@@ -25,7 +25,8 @@ BakeConfig parse_bake_config(const std::string& text, const std::string& name,
     BakeConfig c;
     std::filesystem::path model_path(r.string("bake.model"));
     if (model_path.is_relative()) model_path = std::filesystem::path(base_dir) / model_path;
-    if (!std::filesystem::exists(model_path))
+    std::error_code ec;
+    if (!std::filesystem::exists(std::filesystem::symlink_status(model_path, ec)))
         r.fail("bake.model", "model config '" + model_path.string() + "' does not exist");
     c.model = load_model_config(model_path.string());
     c.seed = (unsigned long long)r.integer("bake.seed", 0, (1ll << 62));

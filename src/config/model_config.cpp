@@ -17,7 +17,8 @@ std::string table_path(TomlReader& r, const std::string& key, const std::string&
     std::string rel = r.string(key);
     std::filesystem::path p(rel);
     if (p.is_relative()) p = std::filesystem::path(base_dir) / p;
-    if (!std::filesystem::exists(p))
+    std::error_code ec;
+    if (!std::filesystem::exists(std::filesystem::symlink_status(p, ec)))
         r.fail(key, "table file '" + p.string() + "' does not exist");
     return p.string();
 }

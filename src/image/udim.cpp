@@ -65,6 +65,16 @@ std::string stem_of(const std::string& path) { return fs::path(path).stem().stri
 
 bool has_tile_pattern(const std::string& arg) { return find_token(fs::path(arg).filename().string()).pos != std::string::npos; }
 
+namespace {
+// The path through its links, for telling two names of one file apart; a path that cannot be
+// resolved (a link loop) stands for itself, and its reader then says what is wrong with it.
+std::string canonical_or_self(const std::string& path) {
+    std::error_code ec;
+    const fs::path c = fs::weakly_canonical(path, ec);
+    return ec ? fs::path(path).lexically_normal().string() : c.string();
+}
+}  // namespace
+
 std::vector<BatchInput> expand_inputs(const std::vector<std::string>& args) {
     std::vector<BatchInput> out;
     for (const std::string& arg : args) {
@@ -101,7 +111,7 @@ std::vector<BatchInput> expand_inputs(const std::vector<std::string>& args) {
     }
     std::set<std::string> seen;
     for (const BatchInput& in : out)
-        if (!seen.insert(fs::weakly_canonical(in.path).string()).second)
+        if (!seen.insert(canonical_or_self(in.path)).second)
             throw std::invalid_argument("'" + in.path + "' is given twice (directly or through a pattern)");
     return out;
 }
@@ -143,10 +153,10 @@ std::vector<std::string> output_paths(const std::string& output, const std::vect
     if (!output.empty() && output.back() == '/') fs::create_directories(output);
     std::vector<std::string> outs;
     std::set<std::string> seen, in_paths;
-    for (const BatchInput& in : inputs) in_paths.insert(fs::weakly_canonical(in.path).string());
+    for (const BatchInput& in : inputs) in_paths.insert(canonical_or_self(in.path));
     for (const BatchInput& in : inputs) {
         outs.push_back(output_path(output, in, inputs.size() > 1, default_suffix));
-        const std::string c = fs::weakly_canonical(outs.back()).string();
+        const std::string c = canonical_or_self(outs.back());
         if (!seen.insert(c).second)
             throw std::invalid_argument("two inputs would both be written to '" + outs.back() +
                                         "': use {stem} or the tile token in the output");

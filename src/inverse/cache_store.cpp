@@ -8,7 +8,8 @@
 namespace skinspace {
 
 std::optional<RgbCache> load_usable_cache(const InverseMap& inverse, const std::string& path, std::string& why) {
-    if (!std::filesystem::exists(path)) {
+    std::error_code ec;  // (a link loop or a dangling link is something: loading it says why it fails)
+    if (!std::filesystem::exists(std::filesystem::symlink_status(path, ec))) {
         why = "there is none";
         return std::nullopt;
     }
@@ -24,7 +25,8 @@ std::optional<RgbCache> load_cache_if_usable(const InverseMap& inverse, const st
     const std::string p = cache_path_for(table_path.empty() ? default_table_path() : table_path);
     std::string why;
     auto c = load_usable_cache(inverse, p, why);
-    if (!c && std::filesystem::exists(p))
+    std::error_code ec;
+    if (!c && std::filesystem::exists(std::filesystem::symlink_status(p, ec)))
         std::fprintf(stderr, "skinspace: note: RGB cache '%s': %s; using --method flann (rebuild it with build-cache)\n",
                      p.c_str(), why.c_str());
     return c;

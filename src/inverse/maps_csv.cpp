@@ -48,7 +48,10 @@ const std::vector<double>& csv_column(const CsvTable& t, const std::string& name
 
 std::shared_ptr<const SkinTable> load_map_table(const std::string& path) {
     const std::string p = path.empty() ? default_table_path() : path;
-    if (!std::filesystem::exists(p))
+    // Nothing at all at the path (a dangling link or a link loop is something: the reader's own
+    // check names what is wrong with it, instead of a raw filesystem_error).
+    std::error_code ec;
+    if (!std::filesystem::exists(std::filesystem::symlink_status(p, ec)))
         throw std::runtime_error("table '" + p + "' does not exist" +
                                  (path.empty() ? std::string(" (the default table)") : std::string()) +
                                  "; bake one with `skinspace bake --config " + config_dir() + "/default.toml -o " + p +

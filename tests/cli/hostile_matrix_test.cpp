@@ -885,6 +885,9 @@ TEST_P(HostileMatrix, Cases) {
         if (c.exit_code != 0) {
             EXPECT_EQ(r.err.rfind("skinspace: error: ", 0), 0u) << what << "\n" << r.err;
             EXPECT_EQ(count_lines(r.err), 1u) << what << ": not one line:\n" << r.err;
+            // A message of our own, not a library's raw exception text.
+            for (const char* raw : {"filesystem error", "std::", "basic_string", "stoi", "stod"})
+                EXPECT_EQ(r.err.find(raw), std::string::npos) << what << ": raw '" << raw << "' in: " << r.err;
             EXPECT_NE(r.err.find(c.needle), std::string::npos) << what << ": expected '" << c.needle << "' in: " << r.err;
             if (!c.stdout_ok) {
                 EXPECT_TRUE(r.out.empty()) << what << ": stdout on error: " << r.out.substr(0, 200);

@@ -40,6 +40,25 @@ TEST(UsageCli, EveryUsageErrorIsOneLineWithExitTwo) {
         "bake --shard",                                     // missing value
         "report",                                           // missing kind
         "help nope",                                        // help for an unknown command
+        // Bad values and combinations that the commands find after parsing (issue 16): usage
+        // errors too, before any file is read (the inputs here do not exist).
+        "invert " + q(img) + " -o o.exr --exposure -0.5",   // out of range
+        "invert " + q(img) + " -o o.exr --refine bogus",    // not a choice
+        "invert " + q(img) + " -o o.exr --method nope",
+        "invert " + q(img) + " -o o.exr --colorspace NotASpace",
+        "invert " + q(img) + " -o o.exr --mlp w.bin",       // applies to --method mlp only
+        "invert " + q(img) + " -o o.exr --unoccluded-prior nan",
+        "invert --rgb-csv c.csv -o o.csv --mask m.png",     // applies to images only
+        "forward --params-csv p.csv -o o.csv --method nope",
+        "color s.csv --illuminant D66",
+        "reconstruct m.exr -o a.exr --bands 900:800:10",
+        "edit m.exr -o e.exr --melanin y2",
+        "edit m.exr -o e.exr",                              // no edit
+        "simulate --melanin 5 --eumelanin-ratio 0.5 --blood 0.1 --oxygenation 0.5 --thickness-um 100",
+        "bake --shard 4/2 -o t.h5",
+        "build-cache --resolution 2",
+        "train-mlp --samples 1",
+        "calibrate --spectra s.csv -o c.toml --folds 1",
     };
     for (const std::string& args : matrix) {
         const auto r = run_cli(args, d.path());
