@@ -105,7 +105,7 @@ TEST(ReportCli, MissingMatplotlibNamesThePackage) {
 TEST(ReportCli, SimilarityWithoutSpectraIsAnError) {
     skinspace::testing::TempDir dir;
     const auto r = run_cli("report similarity -o " + quoted(dir.file("r.html")), dir.path().string());
-    EXPECT_EQ(r.exit_code, 1);
+    EXPECT_EQ(r.exit_code, 2);  // the command line alone is wrong: a usage error
     EXPECT_NE(r.err.find("--spectra"), std::string::npos) << r.err;
 }
 
