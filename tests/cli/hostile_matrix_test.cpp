@@ -11,10 +11,14 @@
 //     accepted cases may add only their stated outputs);
 //   - peak RSS within a bound over the CLI's own start-up footprint (and, outside ASan, an
 //     absolute one).
-// Each group is one ctest test (TEST_P), so `ctest -j` spreads the matrix; only the groups that
-// need a real table bake the tiny one (tests/support/safety.h, no RGB cache: image inversions
-// here use --method flann). Cases fail before any large work by design (a hang guard kills a
-// case after kHangGuardSeconds so that a regression fails instead of blocking CI).
+// Each group is one ctest test (TEST_P), so `ctest -j` spreads the matrix (635 cases; Release
+// here: 51 s wall with -j2 at load average 5.5 on 2 cores, 48 s CPU). Only the groups that need
+// a real table bake one: the tiny table of tests/support/safety.h's bake_tiny_table, without its
+// RGB cache (image inversions here use --method flann), with maps and MLP weights made from it.
+// Cases fail before any large work by design; a hang guard kills a case after
+// kHangGuardSeconds so that a regression fails instead of blocking CI.
+// Debugging: $SKINSPACE_MATRIX_VERBOSE=1 prints one line per case, $SKINSPACE_MATRIX_ONLY=TEXT
+// runs the cases whose id contains TEXT.
 #include <gtest/gtest.h>
 
 #include <OpenImageIO/imageio.h>
