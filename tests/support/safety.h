@@ -46,24 +46,36 @@ inline MeasuredResult run_measured(const std::string& args, const std::string& s
 
 // Every entry of `dir` (recursively; symlinks and nodes not followed) -> its bytes (regular
 // files) or a tag of its type, so a test can say "nothing changed, nothing was added".
-inline std::map<std::string, std::string> snapshot(const std::string& dir) {
-    std::map<std::string, std::string> s;
-    for (const auto& e : std::filesystem::recursive_directory_iterator(dir)) {
-        const auto st = e.symlink_status();
-        const std::string name = std::filesystem::relative(e.path(), dir).string();
+// (Recursion by hand: a symlink loop in `dir` is an entry like any other, never resolved.)
+inline void snapshot_into(const std::filesystem::path& root, const std::filesystem::path& dir,
+                          std::map<std::string, std::string>& s) {
+    for (const auto& e : std::filesystem::directory_iterator(dir)) {
+        const auto st = std::filesystem::symlink_status(e.path());
+        const std::string name = e.path().lexically_relative(root).string();
         if (std::filesystem::is_symlink(st)) s[name] = "symlink -> " + std::filesystem::read_symlink(e.path()).string();
         else if (std::filesystem::is_regular_file(st)) s[name] = slurp(e.path().string());
-        else if (std::filesystem::is_directory(st)) s[name] = "<dir>";
+        else if (std::filesystem::is_directory(st)) {
+            s[name] = "<dir>";
+            snapshot_into(root, e.path(), s);
+        }
         else if (std::filesystem::is_character_file(st)) s[name] = "<char device>";
         else if (std::filesystem::is_fifo(st)) s[name] = "<fifo>";
         else s[name] = "<other>";
     }
+}
+inline std::map<std::string, std::string> snapshot(const std::string& dir) {
+    std::map<std::string, std::string> s;
+    snapshot_into(dir, dir, s);
     return s;
 }
 
-// The one-line error contract: exit 1, exactly one stderr line, "skinspace: error: " + needle.
-inline void expect_one_line_error(const CliResult& r, const std::string& needle, const std::string& what) {
-    EXPECT_EQ(r.exit_code, 1) << what << "\n" << r.err;
+// The one-line error contract: exactly one stderr line, "skinspace: error: " + needle, and the
+// exit status: 1 (kExitRuntimeError) for what the files or the machine get wrong, 2
+// (kExitUsageError) for what the command line alone gets wrong (tools/skinspace/cli_errors.h).
+inline constexpr int kRuntimeError = 1, kUsageError = 2;
+inline void expect_one_line_error(const CliResult& r, const std::string& needle, const std::string& what,
+                                  int exit_code = kRuntimeError) {
+    EXPECT_EQ(r.exit_code, exit_code) << what << "\n" << r.err;
     EXPECT_EQ(r.err.rfind("skinspace: error: ", 0), 0u) << what << "\n" << r.err;
     EXPECT_NE(r.err.find(needle), std::string::npos) << what << ": expected '" << needle << "' in: " << r.err;
     EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << what << ": more than one line: " << r.err;
