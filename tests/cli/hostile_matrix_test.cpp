@@ -55,7 +55,15 @@ constexpr int kHangGuardSeconds = 120;  // not a timing assertion: a hung case f
 // Every case fails (or succeeds) before any large work. The bound holds the ~95 MB that
 // OpenImageIO adds when it opens a PNG or JPEG (its plugins and their libraries); what the issue
 // saw unbounded was 1-6 GB.
+#if defined(__SANITIZE_ADDRESS__)
+// Under ASan a freed block stays resident in the allocator's quarantine (quarantine_size_mb,
+// 256 MB by default) and every block carries redzones, so a case that allocates and frees well
+// within the bound peaks up to 256 MB higher (measured: model-file cases of simulate +210 MB,
+// an accepted tiny bake +350 MB over start-up); an unbounded read (GBs) still fails.
+constexpr long kRssOverStartKb = (192 + 256) * 1024;
+#else
 constexpr long kRssOverStartKb = 192 * 1024;
+#endif
 #if !defined(__SANITIZE_ADDRESS__)
 constexpr long kRssAbsoluteKb = 256 * 1024;  // not under ASan: its shadow memory adds tens of MB
 #endif
