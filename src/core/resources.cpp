@@ -27,20 +27,22 @@ std::string gib(uint64_t b) {
     return buf;
 }
 
-}  // namespace
-
-uint64_t machine_memory_bytes() {
-    uint64_t total = 0;
+// One "Key: N kB" line of /proc/meminfo in bytes; 0 when absent.
+uint64_t meminfo_bytes(const std::string& wanted) {
     std::ifstream meminfo("/proc/meminfo");
     for (std::string key; meminfo >> key;) {
         unsigned long long kib = 0;
         meminfo >> kib;
-        if (key == "MemTotal:") {
-            total = uint64_t(kib) * 1024;
-            break;
-        }
+        if (key == wanted) return uint64_t(kib) * 1024;
         meminfo.ignore(1 << 10, '\n');
     }
+    return 0;
+}
+
+}  // namespace
+
+uint64_t machine_memory_bytes() {
+    uint64_t total = meminfo_bytes("MemTotal:");
     // A container's limit is what the kernel enforces (v2, then v1; "max" or huge = none).
     for (const char* p : {"/sys/fs/cgroup/memory.max", "/sys/fs/cgroup/memory/memory.limit_in_bytes"}) {
         const uint64_t limit = read_number(p);
@@ -50,17 +52,7 @@ uint64_t machine_memory_bytes() {
 }
 
 uint64_t available_memory_bytes() {
-    uint64_t avail = 0;
-    std::ifstream meminfo("/proc/meminfo");
-    for (std::string key; meminfo >> key;) {
-        unsigned long long kib = 0;
-        meminfo >> kib;
-        if (key == "MemAvailable:") {
-            avail = uint64_t(kib) * 1024;
-            break;
-        }
-        meminfo.ignore(1 << 10, '\n');
-    }
+    uint64_t avail = meminfo_bytes("MemAvailable:");
     // In a container: what is left under its limit (v2, then v1), when smaller.
     const char* pairs[2][2] = {{"/sys/fs/cgroup/memory.max", "/sys/fs/cgroup/memory.current"},
                                {"/sys/fs/cgroup/memory/memory.limit_in_bytes", "/sys/fs/cgroup/memory/memory.usage_in_bytes"}};
