@@ -119,7 +119,7 @@ skinspace_stage(forward DEPS skinspace_table skinspace_color Eigen3::Eigen)
 # bitwise reproducible. Below the inverse, which makes it one of its methods.
 skinspace_stage(mlp DEPS skinspace_forward OpenMP::OpenMP_CXX)
 target_compile_definitions(skinspace_mlp PRIVATE EIGEN_DONT_PARALLELIZE)
-skinspace_stage(inverse DEPS skinspace_forward skinspace_mlp lz4 OpenMP::OpenMP_CXX)
+skinspace_stage(inverse DEPS skinspace_forward skinspace_mlp skinspace_config lz4 OpenMP::OpenMP_CXX)
 skinspace_stage(image DEPS skinspace_inverse PkgConfig::OPENEXR OpenMP::OpenMP_CXX)
 # The OpenImageIO plugin (image/oiio_plugin.h): PNG / JPEG / TIFF, loaded at run time, so that
 # OIIO's ~260 shared libraries (0.55 s and 131 MB at every start when linked) are paid only by

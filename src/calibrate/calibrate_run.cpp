@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <sstream>
 
+#include "calibrate/skin_prior_fit.h"
 #include "config/model_config.h"
 #include "core/paths.h"
 #include "report/spectral_metrics.h"
@@ -63,6 +64,7 @@ std::string rewrite_toml(const ModelConfig& base, const Constants& k, const Cons
     std::string line, section;
     while (std::getline(in, line)) {
         if (!line.empty() && line[0] == '[') section = line.substr(1, line.find(']') - 1);
+        if (section == "skin_prior") continue;  // the base's prior: replaced by this fit's (appended)
         const std::string trimmed = line.substr(0, line.find(" ="));
         bool done = false;
         for (const Key& key : keys) {
@@ -90,6 +92,12 @@ std::string rewrite_toml(const ModelConfig& base, const Constants& k, const Cons
         if (!done) out << line << "\n";
     }
     return out.str();
+}
+
+std::string prior_source(const std::string& fit_on) {
+    return "skinspace calibrate on " + fit_on +
+           ": per axis the 5th-95th percentile of the per-spectrum fits, centre their median; melanin: MODEL.md's "
+           "typical range (the tone axis; the set's tones are not the population's); o ~ U[p5 of the fits, 1]";
 }
 
 }  // namespace
@@ -159,7 +167,18 @@ CalibrationOutcome run_calibration(const CalibrateOptions& o) {
         std::vector<size_t> train, test;
         for (size_t s = 0; s < data.size(); ++s) (int(s % size_t(o.folds)) == f ? test : train).push_back(s);
         const FitSpectra tr = subset(data, train), te = subset(data, test);
-        const Constants k = fit_joint(model, tr, r.base, fo_all).constants;
+        const CalibrationFit fold_fit = fit_joint(model, tr, r.base, fo_all);
+        const Constants k = fold_fit.constants;
+        if (o.fold_models) {
+            // The fold's model: its constants and the skin prior of its training spectra only, so
+            // an end-to-end figure on the fold's test spectra (bake, RGB -> invert) is held out.
+            const std::string on = fit_on + ", fold " + std::to_string(f) + " of " + std::to_string(o.folds) +
+                                   " left out (spectra i with i mod " + std::to_string(o.folds) + " = " +
+                                   std::to_string(f) + ")";
+            const SkinPrior prior = skin_prior_from_fits(fold_fit.params, base, prior_source(on));
+            r.fold_tomls.push_back(rewrite_toml(base, k, Constants{}, o.free, on, o.fold_output, "") + "\n" +
+                                   skin_prior_toml(prior));
+        }
         const std::vector<CalibrationFigures> fb = fit_figures(model, te, r.base, fit_spectra(model, te, r.base));
         const std::vector<CalibrationFigures> fc = fit_figures(model, te, k, fit_spectra(model, te, k));
         pooled_base.insert(pooled_base.end(), fb.begin(), fb.end());
@@ -222,7 +241,8 @@ CalibrationOutcome run_calibration(const CalibrateOptions& o) {
     std::istringstream lines(r.summary);
     for (std::string l; std::getline(lines, l);) header += "#   " + l + "\n";
     header += "#\n";
-    r.toml = rewrite_toml(base, r.fitted, r.sd, o.free, fit_on, o.output, header);
+    r.prior = skin_prior_from_fits(full.params, base, prior_source(fit_on));
+    r.toml = rewrite_toml(base, r.fitted, r.sd, o.free, fit_on, o.output, header) + "\n" + skin_prior_toml(r.prior);
     return r;
 }
 

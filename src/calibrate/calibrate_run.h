@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "calibrate/calibrate_fit.h"
+#include "config/skin_prior.h"
 
 namespace skinspace {
 
@@ -43,6 +44,10 @@ struct CalibrateOptions {
     // spectrum to eumelanin_ratio 1 (was 0.001) for 0.0002 less RMS (config/CALIBRATION.md).
     std::array<bool, kConstantCount> free{true, true, true, false, true, false};
     bool progress = true;                // one line per stage on stderr
+    // Also one model per cross-validation fold: its constants and skin prior fitted without the
+    // fold (CalibrationOutcome::fold_tomls), table paths relative to fold_output's folder.
+    bool fold_models = false;
+    std::string fold_output;
 };
 
 // 400-780 nm every 10 nm (colour), 800-1000 nm every 20 nm (NIR).
@@ -60,7 +65,9 @@ struct CalibrationOutcome {
     SetFigures fit_base, fit_calibrated;                             // in-sample, all fit spectra
     std::vector<SetFigures> cv_base, cv_calibrated;                  // per fold; [folds] = pooled
     std::vector<SetFigures> held_base, held_calibrated;              // per --report-on set
-    std::string toml;
+    SkinPrior prior;                     // where the fit set lies in the calibrated model
+    std::string toml;                    // the calibrated model, its [skin_prior] last
+    std::vector<std::string> fold_tomls; // fold_models: fold f's model
     std::string summary;  // the report as text (also in the TOML's comment block)
 };
 

@@ -83,6 +83,7 @@ ModelConfig parse(TomlReader& r, const std::string& base_dir) {
     if (!(m.spectrum_stop_nm > m.spectrum_start_nm))
         r.fail("spectrum.stop", "stop " + std::to_string(m.spectrum_stop_nm) +
                                     " nm must exceed start " + std::to_string(m.spectrum_start_nm) + " nm");
+    m.skin_prior = read_skin_prior(r);
     r.finish();
     return m;
 }

@@ -2,7 +2,10 @@
 // The skin model's constants (../shared/MODEL.md), as read from config/model.toml.
 // Units are in the member names; wavelengths in nm, absorption and scattering in cm^-1.
 // A plain value type: copy freely, share read-only across threads.
+#include <optional>
 #include <string>
+
+#include "config/skin_prior.h"
 
 namespace skinspace {
 
@@ -46,6 +49,10 @@ struct ModelConfig {
         oxygenation{0.001, 1}, thickness_um{10, 350};
 
     double spectrum_start_nm = 380, spectrum_stop_nm = 1000, spectrum_step_nm = 2;
+
+    // Where measured skin lies in this model (optional [skin_prior], config/skin_prior.h): the
+    // inverse's prior for tables baked from it. The bake does not use it.
+    std::optional<SkinPrior> skin_prior;
 
     std::string source_path;  // the file it came from
     std::string source_text;  // its full text, stored in table provenance

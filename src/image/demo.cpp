@@ -54,7 +54,14 @@ DemoReport run_demo(const Inverter& inverter, const DemoOptions& options) {
     std::filesystem::create_directories(options.out_dir, ec);
     if (ec) throw std::runtime_error("cannot create the demo directory '" + options.out_dir + "': " + ec.message());
     const ForwardMap& forward = inverter.forward();
-    const FaceMaps face = synthesize_face(options.width, options.height, options.seed);
+    // The face is drawn from the inverse's own prior: MODEL.md's typical box, or the table's skin
+    // prior (where measured skin lies in its model), so the demo measures the inverse on skin
+    // as the table describes it.
+    const InverseOptions prior = resolve_prior(forward.table(), inverter.setup().inverse);
+    const bool typical = prior.prior.typical_min == FitPrior{}.typical_min && prior.prior.typical_max == FitPrior{}.typical_max;
+    const FaceSkin skin =
+        typical ? FaceSkin{} : face_skin_for_box(prior.prior.typical_min, prior.prior.typical_max, prior.prior.occlusion_center);
+    const FaceMaps face = synthesize_face(options.width, options.height, options.seed, skin);
     const size_t n = size_t(face.width) * size_t(face.height);
     std::array<const float*, kParamCount> p{};
     for (int d = 0; d < kParamCount; ++d) p[size_t(d)] = face.params[size_t(d)].data();
@@ -62,6 +69,7 @@ DemoReport run_demo(const Inverter& inverter, const DemoOptions& options) {
     render_albedo(forward, p, face.occlusion.data(), n, rgb.data());
 
     DemoReport rep;
+    rep.prior = typical ? "MODEL.md's typical box" : describe_prior(forward.table(), inverter.setup().inverse.prior_source);
     rep.albedo_path = options.out_dir + "/albedo.exr";
     rep.truth_path = options.out_dir + "/truth_maps.exr";
     rep.maps_path = options.out_dir + "/maps.exr";
@@ -126,6 +134,7 @@ std::string format_demo_report(const DemoReport& r) {
     std::snprintf(buf, sizeof buf, "demo: %d x %d synthetic face; inverted %llu pixels, %llu in gamut\n", r.invert.width,
                   r.invert.height, (unsigned long long)r.invert.inverted, (unsigned long long)r.invert.in_gamut);
     s += buf;
+    if (!r.prior.empty()) s += "face drawn from, and inverted with, " + r.prior + "\n";
     std::snprintf(buf, sizeof buf, "closure dE00 (forward(inverse(rgb)) vs rgb): median %.4f  p99 %.4f\n",
                   r.closure_median_de00, r.closure_p99_de00);
     s += buf;

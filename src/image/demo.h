@@ -34,6 +34,7 @@ struct DemoReport {
     double closure_median_de00 = 0, closure_p99_de00 = 0;
     std::vector<MapError> errors;  // five parameters, then occlusion
     std::string albedo_path, truth_path, maps_path;
+    std::string prior;  // the prior the face is drawn from and inverted with (describe_prior)
 };
 
 DemoReport run_demo(const Inverter& inverter, const DemoOptions& options);

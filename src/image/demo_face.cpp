@@ -69,7 +69,21 @@ private:
 
 }  // namespace
 
-FaceMaps synthesize_face(int width, int height, uint32_t seed) {
+FaceSkin face_skin_for_box(const std::array<double, kParamCount>& lo, const std::array<double, kParamCount>& hi,
+                           double occlusion_base) {
+    FaceSkin s;
+    auto span = [&](int d) { return float(hi[size_t(d)] - lo[size_t(d)]); };
+    s.eumelanin_lo = float(lo[1]), s.eumelanin_hi = float(hi[1]);
+    s.eumelanin_base = s.eumelanin_lo + 0.25f * span(1), s.eumelanin_spread = 0.5f * span(1);
+    s.oxygenation_lo = float(lo[3]), s.oxygenation_hi = float(hi[3]);
+    s.oxygenation_base = s.oxygenation_lo + span(3) / 3, s.oxygenation_spread = span(3) / 3;
+    s.thickness_lo_um = float(lo[4]), s.thickness_hi_um = float(hi[4]);
+    s.thickness_base_um = s.thickness_lo_um + 0.2f * span(4), s.thickness_spread_um = 0.35f * span(4);
+    s.occlusion_base = float(std::clamp(occlusion_base, 0.3, 1.0));
+    return s;
+}
+
+FaceMaps synthesize_face(int width, int height, uint32_t seed, const FaceSkin& skin) {
     if (width < 8 || height < 8 || width > 65536 || height > 65536)
         throw std::invalid_argument("synthesize_face: size " + std::to_string(width) + " x " + std::to_string(height) +
                                     " is outside 8..65536 per side");
@@ -109,11 +123,12 @@ FaceMaps synthesize_face(int width, int height, uint32_t seed) {
         for (int px = 0; px < width; ++px) {
             const float x = (float(px) + 0.5f) / float(width);
             float melanin = 0.04f + 0.05f * fbm(x, y, seed + 10);
-            float eumelanin = 0.72f + 0.04f * fbm(x, y, seed + 20);
+            float eumelanin = skin.eumelanin_base + skin.eumelanin_spread * fbm(x, y, seed + 20);
             float blood = 0.015f + 0.015f * fbm(x, y, seed + 30);
-            float oxygenation = 0.70f + 0.10f * fbm(x, y, seed + 40);
-            float thickness = 90.0f + 70.0f * fbm(x, y, seed + 50);
-            float occlusion = 1.0f;
+            float oxygenation = skin.oxygenation_base + skin.oxygenation_spread * fbm(x, y, seed + 40);
+            float thickness = skin.thickness_base_um + skin.thickness_spread_um * fbm(x, y, seed + 50);
+            const float o0 = skin.occlusion_base;
+            float occlusion = o0;
             // Blush on both cheeks.
             blood += 0.035f * (gauss2((x - 0.28f) * aspect, y - 0.58f, 0.08f) + gauss2((x - 0.72f) * aspect, y - 0.58f, 0.08f));
             // Freckles and the mole.
@@ -137,7 +152,7 @@ FaceMaps synthesize_face(int width, int height, uint32_t seed) {
                 if (std::fabs(dx) > 3 * s.r || std::fabs(dy) > 3 * s.r) return;
                 const float w = gauss2(dx, dy, s.r);
                 melanin = melanin * (1 - w) + 0.2f * w;
-                occlusion = std::min(occlusion, 1 - 0.2f * w);
+                occlusion = std::min(occlusion, o0 * (1 - 0.2f * w));
             });
             // Creases: nasolabial folds (two arcs) and under-eye lines carry occlusion.
             for (float side : {-1.0f, 1.0f}) {
@@ -146,19 +161,19 @@ FaceMaps synthesize_face(int width, int height, uint32_t seed) {
                 const float arc_x = cx + side * 0.04f * t * t;  // bows outwards
                 const float d = (x - arc_x) * aspect;
                 const float along = 1 - smooth_step(0.8f, 1.0f, std::fabs(t));
-                occlusion = std::min(occlusion, 1 - 0.45f * along * gauss2(d, 0, 0.008f));
+                occlusion = std::min(occlusion, o0 * (1 - 0.45f * along * gauss2(d, 0, 0.008f)));
                 const float ex = 0.5f + side * 0.2f, ey = 0.34f;
                 const float e_t = (x - ex) / 0.07f;
                 const float e_d = y - (ey + 0.015f * e_t * e_t);
                 const float e_along = 1 - smooth_step(0.8f, 1.0f, std::fabs(e_t));
-                occlusion = std::min(occlusion, 1 - 0.3f * e_along * gauss2(0, e_d, 0.005f));
+                occlusion = std::min(occlusion, o0 * (1 - 0.3f * e_along * gauss2(0, e_d, 0.005f)));
             }
             const size_t i = size_t(py) * size_t(width) + size_t(px);
             f.params[0][i] = std::clamp(melanin, 0.01f, 0.40f);
-            f.params[1][i] = std::clamp(eumelanin, 0.70f, 0.78f);
+            f.params[1][i] = std::clamp(eumelanin, skin.eumelanin_lo, skin.eumelanin_hi);
             f.params[2][i] = std::clamp(blood, 0.002f, 0.19f);
-            f.params[3][i] = std::clamp(oxygenation, 0.6f, 0.9f);
-            f.params[4][i] = std::clamp(thickness, 50.0f, 250.0f);
+            f.params[3][i] = std::clamp(oxygenation, skin.oxygenation_lo, skin.oxygenation_hi);
+            f.params[4][i] = std::clamp(thickness, skin.thickness_lo_um, skin.thickness_hi_um);
             f.occlusion[i] = std::clamp(occlusion, 0.3f, 1.0f);
         }
     }

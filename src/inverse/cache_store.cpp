@@ -37,7 +37,8 @@ RgbCache load_or_build_full_cache(const InverseMap& inverse, const std::string& 
     // A cache is saved only for the default inverse: one solved under other options (e.g.
     // another --unoccluded-prior) is built for this run and kept in memory, so that it does not
     // replace the shared one.
-    const bool shared = inverse.identity() == inverse_identity(InverseOptions{});
+    // (The defaults with the table's prior resolved, as InverseMap resolves them.)
+    const bool shared = inverse.identity() == inverse_identity(resolve_prior(inverse.forward().table(), InverseOptions{}));
     std::string why = "the inverse options differ from the defaults";
     if (shared)
         if (auto c = load_usable_cache(inverse, p, why)) return std::move(*c);

@@ -60,7 +60,9 @@ Eigen::Vector3f InverseMap::feature(const Eigen::Vector3d& rgb) const {
 }
 
 InverseMap::InverseMap(std::shared_ptr<const ForwardMap> forward, InverseOptions options)
-    : m_forward(std::move(forward)), m_options(std::move(options)), m_identity(inverse_identity(m_options)) {
+    : m_forward(std::move(forward)),
+      m_options(m_forward ? resolve_prior(m_forward->table(), std::move(options)) : std::move(options)),
+      m_identity(inverse_identity(m_options)) {
     if (!m_forward) throw std::invalid_argument("InverseMap: null forward map");
     if (m_options.k < 1) throw std::invalid_argument("InverseMap: k = " + std::to_string(m_options.k) + ", must be >= 1");
     if (m_options.occlusion_levels.empty()) throw std::invalid_argument("InverseMap: no occlusion levels");
@@ -212,6 +214,8 @@ uint64_t inverse_identity(const InverseOptions& o) {
     add(q.occlusion_min);
     add(q.unoccluded_fraction);
     add(q.chroma_cells);
+    add(int(o.prior_source));
+    add(o.unoccluded_override);
     add(q.brightness_cells);
     add(q.blur_cells);
     add(q.min_weight);

@@ -68,6 +68,14 @@ enum class KnnSpace { linear_rgb, log_rgb, lab, chroma };
 KnnSpace parse_knn_space(const std::string& name);
 const char* knn_space_name(KnnSpace s);
 
+// Which prior chooses within a colour's family of solutions: the table's (the [skin_prior] of
+// the model it was baked from, config/skin_prior.h: where measured skin lies in that model;
+// MODEL.md's typical box when the model has none) or the typical box always.
+enum class PriorSource { table, typical };
+// "table" | "typical"; throws std::invalid_argument naming the choices.
+PriorSource parse_prior_source(const std::string& name);
+const char* prior_source_name(PriorSource s);
+
 constexpr double kInvalidResidual = 1000.0;
 // Bumped whenever the inverse's results change for the same options (2: posterior start;
 // 3: closure stage and closure-first cost, refine.h).
@@ -93,7 +101,22 @@ struct InverseOptions {
     PosteriorOptions posterior;
     std::array<double, kParamCount> anchor_weight = {0.3, 0.3, 0.3, 0.3, 0.3};
     double anchor_occlusion_weight = 0.1;
+    // The prior's source (above). With `table`, InverseMap replaces prior's typical box and
+    // centre, occlusion_center and the posterior's occlusion_min and unoccluded_fraction by the
+    // table's skin prior when it has one (resolve_prior).
+    PriorSource prior_source = PriorSource::table;
+    // >= 0: the probability of o = 1 exactly, replacing the chosen prior's (--unoccluded-prior).
+    double unoccluded_override = -1;
 };
+
+// The options with the prior made explicit: the table's skin prior applied when
+// options.prior_source is `table` and the table's model has one, then unoccluded_override.
+// The result has prior_source typical and no override (nothing left to apply), so two option
+// sets that give the same prior get the same identity. What InverseMap does on construction.
+// Throws std::runtime_error for a table whose stored model text has a malformed [skin_prior].
+InverseOptions resolve_prior(const SkinTable& table, InverseOptions options);
+// "the table's skin prior (SOURCE)" or "MODEL.md's typical box": for notes and `info`.
+std::string describe_prior(const SkinTable& table, PriorSource source);
 
 struct InverseResult {
     SkinParams params;

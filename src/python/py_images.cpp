@@ -110,7 +110,7 @@ py::dict mlp_arrays(const py::object& path, const py::object& table) {
 
 py::dict table_invert_image(const Table& t, const std::string& input, const std::string& output,
                             const std::string& method, const py::object& colorspace, const py::object& mask,
-                            const std::string& refine, double unoccluded_prior) {
+                            const std::string& refine, std::optional<double> unoccluded_prior) {
     const InverterSetup setup = t.setup(method, refine, unoccluded_prior, py::none());
     TextureInvertOptions o;
     o.color_space = opt_str(colorspace);

@@ -79,21 +79,24 @@ py::array_t<float> Table::spectrum(const FloatArray& params, const py::object& o
     return out;
 }
 
-InverterSetup Table::setup(const std::string& method, const std::string& refine, double unoccluded_prior,
+InverterSetup Table::setup(const std::string& method, const std::string& refine, std::optional<double> unoccluded_prior,
                            const py::object& mlp) const {
     InverterSetup setup;
     setup.method = parse_inverse_method(method);
     setup.refine = parse_refine(refine);
-    if (!(unoccluded_prior >= 0 && unoccluded_prior < 1))
-        throw std::invalid_argument("unoccluded_prior = " + std::to_string(unoccluded_prior) + " is outside [0, 1)");
-    setup.inverse.posterior.unoccluded_fraction = unoccluded_prior;
+    if (unoccluded_prior) {
+        if (!(*unoccluded_prior >= 0 && *unoccluded_prior < 1))
+            throw std::invalid_argument("unoccluded_prior = " + std::to_string(*unoccluded_prior) +
+                                        " is outside [0, 1) (None: the prior's own)");
+        setup.inverse.unoccluded_override = *unoccluded_prior;
+    }
     setup.table_path = m_path;
     if (!mlp.is_none()) setup.mlp_path = py::str(mlp).cast<std::string>();
     return setup;
 }
 
 py::dict Table::invert(const FloatArray& rgb, const std::string& method, const std::string& refine,
-                double unoccluded_prior, const py::object& mlp) const {
+                std::optional<double> unoccluded_prior, const py::object& mlp) const {
     const size_t n = rows_of(rgb, 3, "rgb_linear");
     const InverterSetup s = setup(method, refine, unoccluded_prior, mlp);
     auto params = new_array<double>(n, kParamCount), unc = new_array<double>(n, kFitDims);
@@ -140,12 +143,12 @@ py::dict Table::invert(const FloatArray& rgb, const std::string& method, const s
 const Inverter& Table::inverter(const InverterSetup& setup) const {
     std::lock_guard<std::mutex> lock(m_mutex);
     const auto key = std::make_tuple(int(setup.method), int(setup.refine),
-                                     setup.inverse.posterior.unoccluded_fraction, setup.mlp_path);
+                                     setup.inverse.unoccluded_override, setup.mlp_path);
     auto it = m_inverters.find(key);
     if (it != m_inverters.end()) return *it->second;
     InverterTables tables{m_forward, nullptr, nullptr};
     for (const auto& [k, v] : m_inverters)
-        if (std::get<2>(k) == setup.inverse.posterior.unoccluded_fraction && v->table_inverse()) {
+        if (std::get<2>(k) == setup.inverse.unoccluded_override && v->table_inverse()) {
             tables.inverse = v->tables().inverse;
             if (setup.method == InverseMethod::cache) tables.cache = v->tables().cache;
         }
@@ -167,18 +170,19 @@ void bind_table(py::module_& m) {
         .def("spectrum", &Table::spectrum, py::arg("params"), py::arg("occlusion") = py::none(),
              "Reflectance o * R(params) on wavelengths_nm: float32 (N, W).")
         .def("invert", &Table::invert, py::arg("rgb_linear"), py::arg("method") = "flann",
-             py::arg("refine") = "untrusted", py::arg("unoccluded_prior") = 0.5, py::arg("mlp") = py::none(),
+             py::arg("refine") = "untrusted", py::arg("unoccluded_prior") = py::none(), py::arg("mlp") = py::none(),
              "rgb_linear (N, 3), linear Rec.709 (D65) albedo -> dict: 'params' (N, 5) natural units,\n"
              "'occlusion' (N,), 'residual_de00' (N,) CIEDE2000 of the fit, 'in_gamut' (N,) bool,\n"
              "'uncertainty' (N, 6) (the five parameters, then occlusion; zeros for mlp).\n"
              "method: 'flann' (kNN + fit), 'cache' (RGB-cube cache: <table>.cache, built and saved\n"
              "on first use), 'mlp' (the network's encoder; weights `mlp` or <table stem>_mlp.bin).\n"
              "refine: cache: when the fit runs (never | untrusted | always); mlp: always = fit from\n"
-             "the encoder. unoccluded_prior: prior odds of o = 1 (flann, cache). Bad colours (NaN,\n"
+             "the encoder. unoccluded_prior: prior odds of o = 1 (flann, cache;\n"
+             "None: the prior's own, 0.5 in the typical box). Bad colours (NaN,\n"
              "negative, zero) come out flagged in_gamut False, never raise. The GIL is released.")
         .def("invert_image", &table_invert_image, py::arg("input"), py::arg("output"), py::arg("method") = "cache",
              py::arg("colorspace") = py::none(), py::arg("mask") = py::none(), py::arg("refine") = "untrusted",
-             py::arg("unoccluded_prior") = 0.5,
+             py::arg("unoccluded_prior") = py::none(),
              "Inverts an image file (EXR, PNG, JPEG, TIFF) into a maps EXR, as `skinspace invert IMAGE -o\n"
              "OUTPUT`, with this table (its inverters are reused across calls). Returns the summary dict.")
         .def("reconstruct", &table_reconstruct, py::arg("maps"), py::arg("output"), py::arg("bands") = py::none(),

@@ -6,6 +6,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <tuple>
 
 #include "core/paths.h"
@@ -43,9 +44,9 @@ public:
     py::dict forward(const FloatArray& params, const py::object& occlusion) const;
     py::array_t<float> spectrum(const FloatArray& params, const py::object& occlusion) const;
     py::dict invert(const FloatArray& rgb, const std::string& method, const std::string& refine,
-                    double unoccluded_prior, const py::object& mlp) const;
+                    std::optional<double> unoccluded_prior, const py::object& mlp) const;
     // The setup of a call's method and options on this table.
-    InverterSetup setup(const std::string& method, const std::string& refine, double unoccluded_prior,
+    InverterSetup setup(const std::string& method, const std::string& refine, std::optional<double> unoccluded_prior,
                         const py::object& mlp) const;
     // One inverter per (method, refine, prior, weights), made on first use and shared.
     const Inverter& inverter(const InverterSetup& setup) const;
@@ -62,7 +63,7 @@ private:
 // Image-level calls (py_images.cpp).
 py::dict table_invert_image(const Table& t, const std::string& input, const std::string& output,
                             const std::string& method, const py::object& colorspace, const py::object& mask,
-                            const std::string& refine, double unoccluded_prior);
+                            const std::string& refine, std::optional<double> unoccluded_prior);
 void table_reconstruct(const Table& t, const std::string& maps, const std::string& output, const py::object& bands,
                        const py::object& illuminants, bool keep_occlusion, const py::object& colorspace);
 

@@ -38,14 +38,16 @@ TEST(CalibrationModel, BaseConstantsReproduceTheShippedTableAtItsNodes) {
     const std::string path = std::string(SKINSPACE_ROOT_DIR) + "/lut/default.h5";
     const SkinTable table = read_table(path, TableReadOptions{false});
     const std::vector<double> wl = {450, 560, 650, 800, 900};
-    const CalibrationModel model(paper(), wl, lut(4000));
+    // The model the table was baked from (its stored text; the calibrated one since issue 14).
+    const ModelConfig baked = parse_model_config(table.provenance.model_toml, path, std::string(SKINSPACE_ROOT_DIR) + "/config");
+    const CalibrationModel model(baked, wl, lut(4000));
     std::vector<float> spec(table.wavelengths());
     for (size_t node : {table.nodes() / 3, table.nodes() / 2 + 1234, table.nodes() / 5 + 77}) {
         const SkinParams p = node_params(table.grid, node);
         table.spectrum(node, spec.data());
         const std::vector<double> r =
             model.spectrum({p.melanin, p.eumelanin_ratio, p.blood, p.oxygenation, p.thickness_um, 1.0},
-                           constants_of(paper()));
+                           constants_of(baked));
         for (size_t i = 0; i < wl.size(); ++i) {
             const size_t j = size_t(std::lround((wl[i] - 380) / 2));
             ASSERT_EQ(table.wavelengths_nm[j], wl[i]);

@@ -12,12 +12,14 @@ namespace {
 // The issue's figure for the demo.
 constexpr double kDemoClosureMedianDe00 = 0.1;
 // Regression bounds on the recovery errors (median |err|), about 1.5x what this test measured
-// with the posterior-mean start (256 px face, 32^3 cache without continuation; the CLI's 64^3
-// cache does better): melanin 0.0035, eumelanin 0.0032, blood 0.00089, oxygenation 0.0085,
-// thickness 10.0 um, occlusion 0.064 (before it, with a fixed prior centre: 0.0067, 0.012,
-// 0.0015, 0.013, 14 um, 0.11). Occlusion and thickness are the weakly identifiable ones (issue 4
-// notes); these bounds catch regressions, not targets.
-constexpr double kMedianAbsBound[6] = {0.0055, 0.005, 0.0014, 0.013, 15, 0.097};
+// (256 px face, 32^3 cache without continuation; the CLI's 64^3 cache does better) on the
+// shipped table: since issue 14 the calibrated model, whose skin prior the face is drawn from
+// (demo_face.h): melanin 0.00086, eumelanin 0.0013, blood 0.00066, oxygenation 0.019 (the face's
+// oxygenation now spans 0.22-0.83, twice the typical box's 0.6-0.9), thickness 7.0 um, occlusion
+// 0.010. (On the paper's table and the typical face: 0.0035, 0.0032, 0.00089, 0.0085, 10.0 um,
+// 0.064.) Occlusion and thickness are the weakly identifiable ones (issue 4 notes); these
+// bounds catch regressions, not targets.
+constexpr double kMedianAbsBound[6] = {0.0013, 0.002, 0.001, 0.029, 10.5, 0.015};
 
 TEST(Demo, RecoversEveryMapWithinBoundsOnTheDefaultTable) {
     testing::TempDir dir;

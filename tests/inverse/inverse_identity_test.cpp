@@ -52,6 +52,8 @@ std::vector<Mutation> mutations() {
         {"posterior.min_weight", [](InverseOptions& o) { o.posterior.min_weight *= 2; }},
         {"anchor_weight", [](InverseOptions& o) { o.anchor_weight[1] *= 2; }},
         {"anchor_occlusion_weight", [](InverseOptions& o) { o.anchor_occlusion_weight *= 2; }},
+        {"prior_source", [](InverseOptions& o) { o.prior_source = PriorSource::typical; }},
+        {"unoccluded_override", [](InverseOptions& o) { o.unoccluded_override = 0.3; }},
     };
 }
 
@@ -70,7 +72,7 @@ TEST(InverseIdentity, EveryOptionChangesTheIdentity) {
 
 // A field added to the options changes these sizes: add it to inverse_identity() and to
 // mutations() above, then update the sizes (x86-64, libstdc++).
-constexpr size_t kFitPriorBytes = 232, kPosteriorOptionsBytes = 56, kInverseOptionsBytes = 408;
+constexpr size_t kFitPriorBytes = 232, kPosteriorOptionsBytes = 56, kInverseOptionsBytes = 424;
 
 TEST(InverseIdentity, TheOptionStructsHaveNoFieldTheTestDoesNotKnow) {
     EXPECT_EQ(sizeof(FitPrior), kFitPriorBytes) << "FitPrior changed: see the comment above";

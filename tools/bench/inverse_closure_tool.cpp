@@ -6,6 +6,11 @@
 //                             [--no-uncertainty] [--ramp-dump CSV]
 //                             [--no-oracle] [--no-texture] [--stage-two-de D]
 //                             [--no-closure-stage] [--closure-scale S] [--sets-only]
+//                             [--prior table|typical]
+//
+// --prior: the inverse's prior (inverse_map.h; default table: the table's skin prior when its
+// model has one). The held-out tones below are drawn from the typical box either way, so with a
+// skin-prior table `--prior typical` gives the figures of the prior the tones come from.
 //
 // Held-out tones: random off-grid parameters, uniform in the warped coordinates within the
 // MODEL.md typical-skin ranges (fixed seed), rgb = ForwardMap colour (so closure measures the
@@ -80,6 +85,7 @@ int main(int argc, char** argv) try {
         else if (a == "--no-closure-stage") base.prior.closure_prior_scale = 1;
         else if (a == "--closure-scale") base.prior.closure_prior_scale = std::stod(next());
         else if (a == "--sets-only") sets_only = true;
+        else if (a == "--prior") base.prior_source = parse_prior_source(next());
         else if (a == "--prior-weights") {
             std::string v = next();
             size_t pos = 0;
@@ -94,8 +100,8 @@ int main(int argc, char** argv) try {
     }
     auto table = std::make_shared<const SkinTable>(read_table(path, TableReadOptions{false}));
     auto forward = std::make_shared<const ForwardMap>(table);
-    std::printf("table %s: %zu nodes; %zu held-out typical tones; %d threads\n", path.c_str(), table->nodes(), n,
-                omp_get_max_threads());
+    std::printf("table %s: %zu nodes; %zu held-out typical tones; %d threads\nprior: %s\n", path.c_str(),
+                table->nodes(), n, omp_get_max_threads(), describe_prior(*table, base.prior_source).c_str());
     std::vector<std::string> spaces = space == "all" ? std::vector<std::string>{"linear_rgb", "log_rgb", "lab", "chroma"}
                                                      : std::vector<std::string>{space};
     auto tones = typical_tones(*forward, n, 20240);

@@ -3,7 +3,14 @@
 // baseline.
 //
 // usage: measured_fidelity_tool [--table T=lut/default.h5] [--data DIR=../shared/data/measured]
-//                               [--sets a.csv,b.csv,...]
+//                               [--sets a.csv,b.csv,...] [--prior table|typical]
+//                               [--cv-tables t0.h5,t1.h5,...]
+//
+// --prior: the inverse's prior (inverse_map.h): the table's skin prior (default) or MODEL.md's
+// typical box. --cv-tables: K tables baked from `calibrate --fold-models` (fold f's constants and
+// skin prior fitted without the first set's spectra i with i mod K = f): adds a row for the
+// first set where spectrum i is recovered with table i mod K, so that its figures are held out
+// end to end (tools/bench/calibrated_cv.sh).
 //
 // Sets (default): nist_skin_half_a.csv (NIST, odd-numbered subjects S001, S003, ... = "half A";
 // the even half is held back by whoever distributed the files), iset_hyspex_faces_cheek.csv,
@@ -66,9 +73,23 @@ void print_row(const char* set, size_t n, const char* model, const Row& r) {
     std::printf("%-30s %4zu  %-34s %8.4f %8.3f %8.3f %8.3f\n", set, n, model, r.rms, r.red, r.nir, r.de_a);
 }
 
+MeasuredSpectra subset(const MeasuredSpectra& m, size_t k, size_t folds) {
+    MeasuredSpectra out;
+    out.path = m.path;
+    out.wavelength_nm = m.wavelength_nm;
+    for (size_t s = k; s < m.size(); s += folds) {
+        out.names.push_back(m.names[s]);
+        out.values.push_back(m.values[s]);
+        out.measured.push_back(m.measured[s]);
+    }
+    return out;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+    std::string prior = "table";
+    std::vector<std::string> cv_tables;
     std::string table_path, data = std::string(SKINSPACE_SOURCE_DIR) + "/../shared/data/measured";
     std::vector<std::string> files = {"nist_skin_half_a.csv", "iset_hyspex_faces_cheek.csv", "iset_vrhel_skin.csv"};
     for (int i = 1; i < argc; ++i) {
@@ -79,23 +100,31 @@ int main(int argc, char** argv) {
             files.clear();
             std::stringstream ss(argv[++i]);
             for (std::string f; std::getline(ss, f, ',');) files.push_back(f);
+        } else if (a == "--prior" && i + 1 < argc) prior = argv[++i];
+        else if (a == "--cv-tables" && i + 1 < argc) {
+            std::stringstream ss(argv[++i]);
+            for (std::string f; std::getline(ss, f, ',');) cv_tables.push_back(f);
         } else {
-            std::fprintf(stderr, "usage: %s [--table T] [--data DIR] [--sets a.csv,b.csv]\n", argv[0]);
+            std::fprintf(stderr, "usage: %s [--table T] [--data DIR] [--sets a.csv,b.csv] [--prior table|typical] "
+                                 "[--cv-tables t0.h5,...]\n", argv[0]);
             return 2;
         }
     }
     try {
         const ReportTable t = load_report_table(table_path);
-        const InverseMap inverse(t.forward);
+        InverseOptions io;
+        io.prior_source = parse_prior_source(prior);
+        const InverseMap inverse(t.forward, io);
         const std::vector<double>& grid = t.table->wavelengths_nm;
         std::vector<MeasuredSet> sets;
         for (const std::string& f : files) sets.push_back(load_measured_set(data + "/" + f));
         // Baseline source: the first set (NIST half A by default).
         const MeasuredSpectra& base_src = sets.front().spectra;
         const MeanSpectrum base_mean = mean_measured_spectrum({&base_src}, {sets.front().label}, grid);
-        std::printf("table %s\nbaseline: mean of %s (%zu spectra), scaled to each target's D65 Y; "
+        std::printf("table %s\nprior: %s\n", t.path.c_str(), describe_prior(*t.table, io.prior_source).c_str());
+        std::printf("baseline: mean of %s (%zu spectra), scaled to each target's D65 Y; "
                     "leave-one-out on %s itself\n\n",
-                    t.path.c_str(), sets.front().label.c_str(), base_mean.spectra, sets.front().label.c_str());
+                    sets.front().label.c_str(), base_mean.spectra, sets.front().label.c_str());
         std::printf("%-30s %4s  %-34s %8s %8s %8s %8s\n", "set", "n", "model", "rms_vis", "r750-850", "r850-950",
                     "dE00_A");
         for (size_t k = 0; k < sets.size(); ++k) {
@@ -119,6 +148,29 @@ int main(int argc, char** argv) {
             print_row(sets[k].label.c_str(), m.size(), k == 0 ? "mean spectrum (leave-one-out)" : "mean spectrum",
                       figures(m, base, grid));
             if (k != 0) print_row(sets[k].label.c_str(), m.size(), "mean own set (leave-one-out)", figures(m, own, grid));
+        }
+        if (!cv_tables.empty()) {
+            // Held out end to end: spectrum i of the first set through the table of fold i mod K.
+            const MeasuredSpectra& m = sets.front().spectra;
+            const size_t folds = cv_tables.size();
+            std::vector<std::vector<double>> model(m.size());
+            std::vector<double> cv_grid;
+            for (size_t f = 0; f < folds; ++f) {
+                const ReportTable tf = load_report_table(cv_tables[f]);
+                if (f == 0) cv_grid = tf.table->wavelengths_nm;
+                else if (tf.table->wavelengths_nm != cv_grid)
+                    throw std::invalid_argument(cv_tables[f] + ": wavelengths differ from " + cv_tables[0]);
+                const InverseMap inv(tf.forward, io);
+                const RecoveredSet rec = recover_spectra(inv, subset(m, f, folds));
+                for (size_t j = 0, s = f; s < m.size(); ++j, s += folds) {
+                    model[s].resize(cv_grid.size());
+                    for (size_t i = 0; i < cv_grid.size(); ++i)
+                        model[s][i] = rec.spectra(Eigen::Index(j), Eigen::Index(i));
+                }
+            }
+            char label[64];
+            std::snprintf(label, sizeof label, "RGB->invert->forward, %zu-fold CV", folds);
+            print_row(sets.front().label.c_str(), m.size(), label, figures(m, model, cv_grid));
         }
     } catch (const std::exception& e) {
         std::fprintf(stderr, "measured_fidelity_tool: %s\n", e.what());

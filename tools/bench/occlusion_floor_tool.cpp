@@ -2,7 +2,7 @@
 // the inverse achieves, on the same tones.
 //
 // usage: occlusion_floor_tool [TABLE=lut/default.h5] [--draws N=1000000] [--k K=1024]
-//                             [--kernel SIGMA=0.003] [--tones N=1000]
+//                             [--kernel SIGMA=0.003] [--tones N=1000] [--prior table|typical]
 //
 // Tones: the occlusion test (formerly tests/inverse/inverse_open_slowtest.cpp; now inverse_closure_tool): typical skin
 // uniform in the warped axes (seed 20240), darkened by o ~ U[0.3, 1] (seed 99). The floor: the
@@ -17,7 +17,8 @@
 //             |o_est - o| over the tones; for melanin the same in ln melanin, +-0.14).
 // No estimator from RGB alone can beat the window figure on these tones by more than the
 // sampling noise of the draws and of the 1000-tone median.
-// Then the InverseMap (default options) on the same colours.
+// Then the InverseMap (default options; `--prior typical` for MODEL.md's typical box, the prior
+// these tones are drawn from, on a table whose model carries its own skin prior) on the same colours.
 #include <algorithm>
 #include <array>
 #include <chrono>
@@ -77,6 +78,7 @@ int main(int argc, char** argv) {
     std::string table = default_table_path();
     size_t draws = 1000000, k = 1024, n_tones = 1000;
     double sigma = 0.003;
+    InverseOptions io;
     for (int i = 1; i < argc; ++i) {
         std::string a = argv[i];
         auto next = [&]() -> const char* {
@@ -90,11 +92,12 @@ int main(int argc, char** argv) {
         else if (a == "--k") k = std::strtoull(next(), nullptr, 10);
         else if (a == "--kernel") sigma = std::atof(next());
         else if (a == "--tones") n_tones = std::strtoull(next(), nullptr, 10);
+        else if (a == "--prior") io.prior_source = parse_prior_source(next());
         else table = a;
     }
     auto f = std::make_shared<const ForwardMap>(
         std::make_shared<const SkinTable>(read_table(table, TableReadOptions{false})));
-    const InverseMap inv(f);
+    const InverseMap inv(f, io);
 
     const auto prior = typical_tones(*f, draws, 7);
     std::vector<ForwardColor> pc(draws);

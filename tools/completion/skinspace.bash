@@ -26,14 +26,14 @@ _skinspace() {
         merge) opts="-o --output" ;;
         info) opts="--json" ;;
         forward) opts="--table --params-csv --spectrum --method --mlp -o --output" ;;
-        invert) opts="--table --rgb-csv --colorspace --ocio-config --output-colorspace --method --mlp --refine --mask --layer --previews --compression --zip-level --float --strip-rows --parallel-tiles --unoccluded-prior --layout --exposure -q --quiet -o --output" ;;
+        invert) opts="--table --rgb-csv --colorspace --ocio-config --output-colorspace --method --mlp --refine --mask --layer --previews --compression --zip-level --float --strip-rows --parallel-tiles --unoccluded-prior --prior --layout --exposure -q --quiet -o --output" ;;
         build-cache) opts="--table --resolution --min-occlusion -o --output -q --quiet" ;;
         reconstruct) opts="-o --output --table --force-table --output-colorspace --colorspace --ocio-config --bands --illuminant --occlusion --compression -q --quiet" ;;
         edit) opts="-o --output --table --force-table --preset --melanin --eumelanin-ratio --blood --oxygenation --thickness-um --occlusion --mask --feather --compression" ;;
         demo) opts="-o --output --table --size --seed --method --previews -q --quiet" ;;
         report) opts="--table --spectra --maps -o --output -q --quiet" ;;
         train-mlp) opts="--table -o --output --seed --samples --typical-fraction --encoder-hidden --decoder-hidden --decoder-epochs --encoder-epochs --batch --learning-rate --min-occlusion --color-weight --w-param --w-cycle --w-smooth --smooth-step -q --quiet" ;;
-        calibrate) opts="--spectra --report-on --config -o --output --folds --bootstrap --walks --min-bands --no-effects -q --quiet" ;;
+        calibrate) opts="--spectra --report-on --config -o --output --folds --bootstrap --walks --min-bands --fold-models --no-effects -q --quiet" ;;
         help) COMPREPLY=($(compgen -W "$commands" -- "$cur")); return ;;
     esac
     case "$prev" in

@@ -1,6 +1,7 @@
 // `skinspace calibrate`: fit the model's global constants to measured spectra (src/calibrate)
 // and write the calibrated model as a TOML next to config/model.toml's format.
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <string>
 #include <vector>
@@ -13,6 +14,8 @@
 
 namespace skinspace::cli {
 namespace {
+
+namespace fs = std::filesystem;
 
 constexpr const char* kDescription = R"(Fits global constants of the skin model to measured reflectance spectra.
 
@@ -31,7 +34,7 @@ Spectra: CSV as for `skinspace report` (first column wavelength_nm). A spectrum 
 
 struct Options {
     std::vector<std::string> spectra, report_on;
-    std::string config, output;
+    std::string config, output, fold_models;
     int folds = 5, bootstrap = 16;
     uint64_t walks = 6000;
     size_t min_bands = 12;
@@ -61,8 +64,17 @@ void run(const Options& o) {
     c.min_bands = o.min_bands;
     c.effects = !o.no_effects;
     c.progress = !o.quiet;
+    c.fold_models = !o.fold_models.empty();
+    c.fold_output = o.fold_models + "/fold_0.toml";
+    if (c.fold_models) {
+        std::error_code ec;
+        if (!fs::is_directory(o.fold_models, ec))
+            throw std::runtime_error("--fold-models " + o.fold_models + ": not a folder; create it first");
+    }
     const CalibrationOutcome r = run_calibration(c);
     write_file_atomically(o.output, r.toml);
+    for (size_t f = 0; f < r.fold_tomls.size(); ++f)
+        write_file_atomically(o.fold_models + "/fold_" + std::to_string(f) + ".toml", r.fold_tomls[f]);
     std::fputs(r.summary.c_str(), stdout);
     if (!o.quiet) std::fprintf(stderr, "calibrate: wrote %s\n", o.output.c_str());
 }
@@ -80,6 +92,9 @@ void add_calibrate_command(CLI::App& app) {
     sub->add_option("--folds", o->folds, "cross-validation folds within the fit spectra (default 5)");
     sub->add_option("--bootstrap", o->bootstrap, "bootstrap resamples for the uncertainty (default 16)");
     sub->add_option("--walks", o->walks, "white walks per fit wavelength (default 6000)");
+    sub->add_option("--fold-models", o->fold_models,
+                    "also write FOLDER/fold_F.toml: each cross-validation fold's model (constants and skin prior "
+                    "fitted without fold F), to bake and check held-out end to end (tools/bench/calibrated_cv.sh)");
     sub->add_option("--min-bands", o->min_bands, "least usable fit wavelengths per spectrum (default 12)");
     sub->add_flag("--no-effects", o->no_effects, "skip the per-constant reset refits");
     sub->add_flag("-q,--quiet", o->quiet, "no progress on stderr");

@@ -5,6 +5,7 @@
 
 #include "commands.h"
 #include "core/paths.h"
+#include "inverse/inverse_map.h"
 #include "table/table_info.h"
 
 namespace skinspace::cli {
@@ -26,6 +27,10 @@ void add_info_command(CLI::App& app) {
                                      "path of an existing .h5)");
         TableInfo info = inspect_table(path);
         std::fputs((o->json ? table_info_json(info) : table_info_text(info)).c_str(), stdout);
+        // The inverse's default prior comes from the table's model ([skin_prior]); say which.
+        if (!o->json && info.intact)
+            std::printf("inverse prior (invert --prior table): %s\n",
+                        describe_prior(info.table, PriorSource::table).c_str());
         if (!info.intact) throw std::runtime_error(info.problem);
     });
 }

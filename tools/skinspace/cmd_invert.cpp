@@ -92,7 +92,7 @@ void add_invert_command(CLI::App& app) {
         std::string table, rgb_csv, output, method, colorspace, ocio_config, mask, layer, previews, mlp, output_colorspace;
         std::string refine = "untrusted", compression = "piz", layout = "multi", exposure;
         int strip_rows = 64, zip_level = 4;
-        std::string parallel_tiles = "auto";
+        std::string parallel_tiles = "auto", prior = "table";
         double unoccluded = PosteriorOptions{}.unoccluded_fraction;
         bool quiet = false, full_float = false;
     };
@@ -141,11 +141,16 @@ void add_invert_command(CLI::App& app) {
                     "number >= 1, or auto (default: " + std::string(kAutoTilesHelp) + "); never more than the "
                     "available memory holds (~768 bytes a pixel of strip a tile, plus its mask). Output identical "
                     "either way");
-    cmd->add_option("--unoccluded-prior", o->unoccluded,
+    auto* unoccluded_opt = cmd->add_option("--unoccluded-prior", o->unoccluded,
                     "the prior that splits darkening between melanin and occlusion: the probability that a colour "
-                    "carries no occlusion (o = 1); otherwise o ~ U[0.3, 1]. Towards 1, dark colours read as melanin; "
-                    "towards 0, as occlusion. In [0, 1), default 0.5 (methods flann and cache)")
+                    "carries no occlusion (o = 1); otherwise o ~ U[o_min, 1]. Towards 1, dark colours read as melanin; "
+                    "towards 0, as occlusion. In [0, 1); default: the prior's (0.5 in the typical box; the "
+                    "table's skin prior gives its own) (methods flann and cache)")
         ->check(CLI::Range(0.0, 0.999));
+    cmd->add_option("--prior", o->prior,
+                    "what chooses among the parameters that all match a colour: table (default: the skin prior of the "
+                    "table's model, where measured skin lies in it, see `info`; MODEL.md's typical box when it has "
+                    "none) or typical (the typical box always). Never at the cost of the colour (methods flann and cache)");
     cmd->add_option("--layout", o->layout,
                     "image mode: multi (default: one multi-layer EXR) or per-map (-o names a folder: albedo.exr, "
                     "melanin.exr, ..., occlusion.exr, residual_de00.exr, uncertainty_<map>.exr, one channel Y each)")
@@ -161,7 +166,7 @@ void add_invert_command(CLI::App& app) {
                     "output (maps EXR for an image, CSV for --rgb-csv; written atomically). With several inputs or a "
                     "pattern: the same tile token (maps.<UDIM>.exr), {stem} (out/{stem}_maps.exr) or a folder (out/)")
         ->required();
-    cmd->callback([o, method_opt]() {
+    cmd->callback([o, method_opt, unoccluded_opt]() {
         if (o->images.empty() == o->rgb_csv.empty())
             throw UsageError(o->images.empty() ? "give an input image or --rgb-csv C.csv"
                                                : "give either an input image or --rgb-csv, not both");
@@ -184,8 +189,9 @@ void add_invert_command(CLI::App& app) {
             throw UsageError("--unoccluded-prior " + std::to_string(o->unoccluded) + " is outside [0, 1) (default 0.5)");
         if (o->refine != "untrusted" && method != InverseMethod::cache && method != InverseMethod::mlp)
             throw UsageError("--refine applies to --method cache and mlp only");
-        if (o->unoccluded != PosteriorOptions{}.unoccluded_fraction && method == InverseMethod::mlp)
+        if (unoccluded_opt->count() > 0 && method == InverseMethod::mlp)
             throw UsageError("--unoccluded-prior applies to --method flann and cache (the MLP learnt its own)");
+        setup.inverse.prior_source = usage_checked([&] { return parse_prior_source(o->prior); });
         const ExposureChoice exposure =
             o->exposure.empty() ? ExposureChoice{} : usage_checked([&] { return parse_exposure(o->exposure); });
         if (!image && (!o->mask.empty() || !o->layer.empty() || !o->previews.empty() || !o->ocio_config.empty() ||
@@ -208,7 +214,7 @@ void add_invert_command(CLI::App& app) {
             refuse_output_over_inputs({o->output}, sources);
         }
         if (!o->previews.empty()) prepare_previews_dir(o->previews);
-        setup.inverse.posterior.unoccluded_fraction = o->unoccluded;
+        if (unoccluded_opt->count() > 0) setup.inverse.unoccluded_override = o->unoccluded;
         setup.progress = !o->quiet;
 
         if (!image) {
