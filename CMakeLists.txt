@@ -117,7 +117,7 @@ endif()
 skinspace_stage(forward DEPS skinspace_table skinspace_color Eigen3::Eigen)
 # The compact MLP (issue 5): network, losses, training; single-threaded Eigen so training is
 # bitwise reproducible. Below the inverse, which makes it one of its methods.
-skinspace_stage(mlp DEPS skinspace_forward OpenMP::OpenMP_CXX)
+skinspace_stage(mlp DEPS skinspace_forward skinspace_config OpenMP::OpenMP_CXX)
 target_compile_definitions(skinspace_mlp PRIVATE EIGEN_DONT_PARALLELIZE)
 skinspace_stage(inverse DEPS skinspace_forward skinspace_mlp skinspace_config lz4 OpenMP::OpenMP_CXX)
 skinspace_stage(image DEPS skinspace_inverse PkgConfig::OPENEXR OpenMP::OpenMP_CXX)

@@ -49,6 +49,15 @@ void write_srgb_png(const std::string& path, const std::vector<float>& rgb_linea
 
 }  // namespace
 
+FaceSkin face_skin_for_inverse(const SkinTable& table, const InverseOptions& options, bool* typical) {
+    const InverseOptions prior = resolve_prior(table, options);
+    const bool is_typical =
+        prior.prior.typical_min == FitPrior{}.typical_min && prior.prior.typical_max == FitPrior{}.typical_max;
+    if (typical) *typical = is_typical;
+    return is_typical ? FaceSkin{}
+                      : face_skin_for_box(prior.prior.typical_min, prior.prior.typical_max, prior.prior.occlusion_center);
+}
+
 DemoReport run_demo(const Inverter& inverter, const DemoOptions& options) {
     std::error_code ec;
     std::filesystem::create_directories(options.out_dir, ec);
@@ -57,10 +66,8 @@ DemoReport run_demo(const Inverter& inverter, const DemoOptions& options) {
     // The face is drawn from the inverse's own prior: MODEL.md's typical box, or the table's skin
     // prior (where measured skin lies in its model), so the demo measures the inverse on skin
     // as the table describes it.
-    const InverseOptions prior = resolve_prior(forward.table(), inverter.setup().inverse);
-    const bool typical = prior.prior.typical_min == FitPrior{}.typical_min && prior.prior.typical_max == FitPrior{}.typical_max;
-    const FaceSkin skin =
-        typical ? FaceSkin{} : face_skin_for_box(prior.prior.typical_min, prior.prior.typical_max, prior.prior.occlusion_center);
+    bool typical = true;
+    const FaceSkin skin = face_skin_for_inverse(forward.table(), inverter.setup().inverse, &typical);
     const FaceMaps face = synthesize_face(options.width, options.height, options.seed, skin);
     const size_t n = size_t(face.width) * size_t(face.height);
     std::array<const float*, kParamCount> p{};

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "image/demo_face.h"
 #include "image/texture_invert.h"
 
 namespace skinspace {
@@ -36,6 +37,11 @@ struct DemoReport {
     std::string albedo_path, truth_path, maps_path;
     std::string prior;  // the prior the face is drawn from and inverted with (describe_prior)
 };
+
+// The face's skin for an inverse: MODEL.md's typical face (FaceSkin{}) when the inverse's
+// resolved prior is the typical box, else face_skin_for_box of its skin prior (demo_face.h).
+// `typical` (optional) says which.
+FaceSkin face_skin_for_inverse(const SkinTable& table, const InverseOptions& options, bool* typical = nullptr);
 
 DemoReport run_demo(const Inverter& inverter, const DemoOptions& options);
 

@@ -11,6 +11,7 @@
 
 #include "core/clock.h"
 #include "core/paths.h"
+#include "config/skin_prior.h"
 #include "table/table_identity.h"
 #include "mc/rng.h"
 
@@ -86,11 +87,17 @@ struct Data {
 Data make_data(const ForwardMap& f, const MlpTrainOptions& o, const MlpScaling& sc) {
     const SkinTable& tab = f.table();
     const size_t N = o.samples, C = size_t(tab.pca_components), W = tab.wavelengths();
+    // The "typical" share is drawn where the inverse's prior puts skin: the table's skin prior
+    // box when its model has one (config/skin_prior.h), else MODEL.md's typical box, so that the
+    // encoder learns the same choice within each colour's family as the table inverse makes.
+    std::array<double, 5> box_min = kTypicalSkinMin, box_max = kTypicalSkinMax;
+    if (const auto prior = skin_prior_of_model_text(tab.provenance.model_toml, "the table's model"))
+        box_min = prior->min, box_max = prior->max;
     std::array<double, 5> tlo, thi;
     for (int d = 0; d < 5; ++d) {
         const Axis& ax = tab.grid.axes[size_t(d)];
-        tlo[size_t(d)] = warp_forward(ax.warp, std::clamp(kTypicalSkinMin[size_t(d)], ax.min, ax.max));
-        thi[size_t(d)] = warp_forward(ax.warp, std::clamp(kTypicalSkinMax[size_t(d)], ax.min, ax.max));
+        tlo[size_t(d)] = warp_forward(ax.warp, std::clamp(box_min[size_t(d)], ax.min, ax.max));
+        thi[size_t(d)] = warp_forward(ax.warp, std::clamp(box_max[size_t(d)], ax.min, ax.max));
     }
     std::vector<SkinParams> p(N);
     Data D;

@@ -3,7 +3,8 @@
 // inverse/mlp_invert.h.)
 //
 // Data: `samples` tones drawn uniform in the warped coordinates, a share `typical_fraction`
-// inside the typical-skin box (physics/skin_params.h, MODEL.md) and the rest over the table's whole box,
+// inside the typical-skin box (physics/skin_params.h, MODEL.md; the table's skin prior box when
+// the model it was baked from has one, config/skin_prior.h) and the rest over the table's whole box,
 // evaluated through the ForwardMap (interpolated colour and spectrum, so off-grid); the
 // spectrum is projected on the table's PCA basis (least squares) for the decoder's targets.
 // The prior that splits melanin from occlusion is this sampling distribution: the encoder is

@@ -27,11 +27,16 @@ namespace {
 // the table could resolve.
 constexpr double kClosureMedianDe00 = 0.01;
 constexpr double kClosureP99De00 = 0.05;
-// Regression guards on the issue 4 acceptance tones (typical box, o ~ U[0.3, 1], 1000 tones):
-// before the closure stage, median relative melanin error 0.128 and median |o error| 0.069
-// (inverse_closure_tool, 2000 tones); + ~5 % for the sampling noise of a 1000-tone median.
-constexpr double kMelaninMedianRelError = 0.135;
-constexpr double kOcclusionMedianAbsError = 0.073;
+// Regression guards on the issue 4 acceptance tones (typical box, o ~ U[0.3, 1], 1000 tones),
+// inverted with the prior they are drawn from (--prior typical). On the paper's table the
+// inverse gave median relative melanin error 0.127 and median |o error| 0.068 on these very
+// tones, the Bayes floor of any RGB-only estimator being 0.108 / 0.059. The shipped table is
+// the calibrated model since issue 14, where melanin and occlusion are harder to tell apart:
+// the floor itself is 0.120 / 0.072 and the inverse gives 0.146 / 0.0795
+// (`occlusion_floor_tool lut/default.h5 --prior typical`, same tones and seeds). Guards: those
+// + ~5 % for the sampling noise of a 1000-tone median.
+constexpr double kMelaninMedianRelError = 0.154;
+constexpr double kOcclusionMedianAbsError = 0.084;
 
 const InverseMap& inverse() {
     static const InverseMap inv(std::make_shared<const ForwardMap>(
@@ -75,7 +80,9 @@ TEST(InverseClosure, FullTableRanges) { expect_closure(full_range_box(), "full t
 TEST(InverseClosure, OffTypicalTones) { expect_closure(off_typical_box(), "off-typical"); }
 
 TEST(InverseClosure, KeepsTheOcclusionAndMelaninSplitOnTypicalTones) {
-    const InverseMap& inv = inverse();
+    InverseOptions typical;
+    typical.prior_source = PriorSource::typical;
+    const InverseMap inv(inverse().forward_ptr(), typical);
     const ForwardMap& f = inv.forward();
     auto tones = typical_tones(f, 1000, 20240);
     std::mt19937_64 rng(99);

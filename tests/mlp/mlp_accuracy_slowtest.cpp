@@ -131,7 +131,8 @@ TEST(MlpAccuracy, RampIsSmootherThanFlann) {
 TEST(MlpAccuracy, DemoTextureFitFromTheMlpIsAsSmoothAsFlann) {
     const ForwardMap& f = inverse().forward();
     constexpr int kSize = 256;
-    const FaceMaps face = synthesize_face(kSize, kSize, 1);
+    // The demo's face: drawn from the inverse's prior (the shipped table's skin prior).
+    const FaceMaps face = synthesize_face(kSize, kSize, 1, face_skin_for_inverse(f.table(), inverse().options()));
     const size_t n = size_t(kSize) * kSize;
     std::array<const float*, kParamCount> pp;
     for (int d = 0; d < kParamCount; ++d) pp[size_t(d)] = face.params[size_t(d)].data();
