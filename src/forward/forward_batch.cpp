@@ -270,6 +270,7 @@ void ForwardMap::colors(const SkinParams* p, size_t n, ForwardColor* out) const 
 }
 
 void ForwardMap::spectra(const SkinParams* p, size_t n, float* out, bool* clamped) const {
+    m_table->require_spectra("ForwardMap::spectra");  // here: a throw inside the loops would terminate
     const size_t W = m_table->wavelengths();
     if (m_table->pca_components > 0) {
 #pragma omp parallel for schedule(static)

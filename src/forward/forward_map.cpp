@@ -49,7 +49,9 @@ ForwardMap::ForwardMap(std::shared_ptr<const SkinTable> table, ColorInterpolatio
         throw std::invalid_argument("ForwardMap: table xyz has " + std::to_string(t.xyz.size()) +
                                     " values, expected 3 x " + std::to_string(n));
     size_t W = t.wavelengths();
-    if (t.pca_components > 0) {
+    if (!t.spectra_loaded) {
+        // Colours only (skin_table.h): the spectrum paths throw (SkinTable::require_spectra).
+    } else if (t.pca_components > 0) {
         size_t C = size_t(t.pca_components);
         if (t.coefficients.size() != n * C || t.basis.size() != C * W || t.mean_ln_r.size() != W)
             throw std::invalid_argument("ForwardMap: PCA arrays do not match nodes x components x wavelengths");
@@ -183,6 +185,7 @@ void ForwardMap::spectrum_coefficients(const Cell& cell, double* coef) const {
 
 bool ForwardMap::spectrum(const SkinParams& p, double* out) const {
     const SkinTable& t = *m_table;
+    t.require_spectra("ForwardMap::spectrum");
     WarpedParams u = to_warped(p);
     bool clamped = clamp_warped(u);
     Cell cell = locate(u);

@@ -32,6 +32,10 @@
 // They clamp and flag the same way, except that clamping is decided on the parameter value rather than on u (the two differ
 // only when a value beyond a bound warps to the bound's u by rounding).
 //
+// A table read without its spectra (SkinTable::spectra_loaded false, load_colour_table): the
+// colour paths work as on a full table; spectrum(), spectra() and xyz_with() throw
+// std::logic_error (SkinTable::require_spectra), before any OpenMP loop.
+//
 // Thread-safety: immutable after construction; every const method may be called concurrently.
 // The batch methods run an OpenMP loop (static schedule) over their items.
 // Throws (constructor): std::invalid_argument when the table has no nodes, an axis with fewer
@@ -82,6 +86,8 @@ public:
     Eigen::Vector3d xyz_warped(const WarpedParams& u,
                                Eigen::Matrix<double, 3, kParamCount>* jacobian = nullptr) const;
 
+    // Whether the spectrum paths below work (the table was read with its spectra).
+    bool has_spectra() const { return m_table->spectra_loaded; }
     // Reflectance on table().wavelengths_nm (writes wavelengths() values); returns `clamped`.
     bool spectrum(const SkinParams& p, double* out) const;
     std::vector<double> spectrum(const SkinParams& p) const;

@@ -46,7 +46,9 @@ const std::vector<double>& csv_column(const CsvTable& t, const std::string& name
     throw std::runtime_error(t.path + ": no column named '" + name + "' (columns: " + have + ")");
 }
 
-std::shared_ptr<const SkinTable> load_map_table(const std::string& path) {
+namespace {
+
+std::shared_ptr<const SkinTable> load_table_for_maps(const std::string& path, const TableReadOptions& what) {
     const std::string p = path.empty() ? default_table_path() : path;
     // Nothing at all at the path (a dangling link or a link loop is something: the reader's own
     // check names what is wrong with it, instead of a raw filesystem_error).
@@ -56,7 +58,20 @@ std::shared_ptr<const SkinTable> load_map_table(const std::string& path) {
                                  (path.empty() ? std::string(" (the default table)") : std::string()) +
                                  "; bake one with `skinspace bake --config " + config_dir() + "/default.toml -o " + p +
                                  "` (or a smaller config for a quick test table), or pass --table FILE");
-    return std::make_shared<const SkinTable>(read_table(p, TableReadOptions{false}));
+    return std::make_shared<const SkinTable>(read_table(p, what));
+}
+
+}  // namespace
+
+std::shared_ptr<const SkinTable> load_map_table(const std::string& path) {
+    return load_table_for_maps(path, TableReadOptions{false});
+}
+
+std::shared_ptr<const SkinTable> load_colour_table(const std::string& path) {
+    TableReadOptions what;
+    what.load_stderr = false;
+    what.load_spectra = false;
+    return load_table_for_maps(path, what);
 }
 
 ParamsCsv read_params_csv(const std::string& path) {

@@ -41,6 +41,11 @@ const std::vector<double>& csv_column(const CsvTable& t, const std::string& name
 // Loads a table for the maps (TableReadOptions{false}). Empty path = default_table_path().
 // A missing file throws std::runtime_error naming the path and how to bake one.
 std::shared_ptr<const SkinTable> load_map_table(const std::string& path);
+// The same without the spectra (TableReadOptions::load_spectra = false): for the inverse and the
+// colours, which never read them (every inverse method, the RGB cache, the MLP's table check).
+// Its spectrum calls throw std::logic_error (skin_table.h). lut/default.h5: 17 MB and the time
+// of inflating and checksumming them saved.
+std::shared_ptr<const SkinTable> load_colour_table(const std::string& path);
 
 struct ParamsCsv {
     CsvTable table;                 // the file as read (echoed in the output)

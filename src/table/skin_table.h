@@ -3,6 +3,11 @@
 // as a PCA of ln R or in full), its Monte Carlo standard error, and the node colours (XYZ,
 // linear sRGB, CIELAB under D65 / CIE 1931 2-degree, computed from the uncompressed spectra).
 // See lut/README.md for the file layout. A plain value; read-only sharing is thread-safe.
+//
+// A table read without its spectra (TableReadOptions::load_spectra = false: what the inverse
+// and the colours need, a third of the memory and time of a full read) has spectra_loaded false
+// and empty spectrum arrays; spectrum() and every spectrum path built on it (ForwardMap) throw
+// std::logic_error instead of reading them.
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -36,6 +41,9 @@ struct SkinTable {
     std::vector<float> basis;         // C x W
     std::vector<float> coefficients;  // N x C
     std::vector<float> full_spectra;  // N x W (pca_components == 0)
+    // False when the file was read without the spectra above (they are then empty, while
+    // pca_components still says how they are stored in the file).
+    bool spectra_loaded = true;
     // Standard error of R, stored with 8 bits per value as a log code (see table_io.h).
     std::vector<float> spectra_stderr;  // N x W, decoded on load (may be empty when skipped)
     std::vector<float> xyz, rgb_linear, lab;  // N x 3 each
@@ -43,8 +51,12 @@ struct SkinTable {
 
     size_t nodes() const { return grid.node_count(); }
     size_t wavelengths() const { return wavelengths_nm.size(); }
-    // Reconstructed reflectance of one node on all wavelengths (writes W values).
+    // Reconstructed reflectance of one node on all wavelengths (writes W values). Throws
+    // std::logic_error when the spectra were not loaded (require_spectra).
     void spectrum(size_t node, float* out) const;
+    // Throws std::logic_error naming `what` (the caller that needs the spectra) and what to do
+    // when spectra_loaded is false; does nothing otherwise.
+    void require_spectra(const char* what) const;
 };
 
 }  // namespace skinspace

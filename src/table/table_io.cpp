@@ -12,6 +12,7 @@
 #include "core/atomic_file.h"
 #include "core/checksum.h"
 #include "core/format.h"
+#include "table/table_identity.h"
 
 namespace skinspace {
 namespace {
@@ -212,7 +213,9 @@ void write_h5(const SkinTable& t, const std::string& path) {
     f.close();                // throws when the disk refuses the bytes
 }
 
-SkinTable read_h5(const std::string& path, const TableReadOptions& opt) {
+// rgb_lab false: the node linear sRGB and CIELAB are not read either (read_table_identity only;
+// the table is then not given out).
+SkinTable read_h5(const std::string& path, const TableReadOptions& opt, bool rgb_lab) {
     H5::H5File f;
     try {
         f.openFile(path, H5F_ACC_RDONLY);
@@ -273,7 +276,10 @@ SkinTable read_h5(const std::string& path, const TableReadOptions& opt) {
                                  " exceeds the " + std::to_string(W) +
                                  " wavelengths: the file is damaged or not a skinspace table");
     H5::Group spectra = f.openGroup("/spectra");
-    if (t.pca_components > 0) {
+    t.spectra_loaded = opt.load_spectra;
+    if (!opt.load_spectra) {
+        // Skipped unread (skin_table.h: spectrum() then throws).
+    } else if (t.pca_components > 0) {
         size_t C = size_t(t.pca_components);
         t.mean_ln_r = read_dataset<float>(spectra, "mean_ln_r", W, path);
         t.basis = read_dataset<float>(spectra, "basis", C * W, path);
@@ -290,8 +296,10 @@ SkinTable read_h5(const std::string& path, const TableReadOptions& opt) {
     }
     H5::Group color = f.openGroup("/color");
     t.xyz = read_dataset<float>(color, "xyz", N * 3, path);
-    t.rgb_linear = read_dataset<float>(color, "rgb_linear", N * 3, path);
-    t.lab = read_dataset<float>(color, "lab", N * 3, path);
+    if (rgb_lab) {
+        t.rgb_linear = read_dataset<float>(color, "rgb_linear", N * 3, path);
+        t.lab = read_dataset<float>(color, "lab", N * 3, path);
+    }
     return t;
 }
 
@@ -309,6 +317,8 @@ float decode_stderr(uint8_t code) {
 }
 
 void write_table(const SkinTable& table, const std::string& path) {
+    // A table read without its spectra would be written as one with empty spectra.
+    table.require_spectra(("write_table '" + path + "'").c_str());
     std::lock_guard<std::mutex> lock(g_hdf5_mutex);
     H5::Exception::dontPrint();
     write_atomically(path, [&](const std::string& tmp) {
@@ -321,16 +331,31 @@ void write_table(const SkinTable& table, const std::string& path) {
     });
 }
 
-SkinTable read_table(const std::string& path, const TableReadOptions& options) {
+namespace {
+
+SkinTable read_checked(const std::string& path, const TableReadOptions& options, bool rgb_lab) {
     check_input_file(path, InputKind::table);  // bounded, regular (HDF5 seeks): core/input_limits.h
     std::lock_guard<std::mutex> lock(g_hdf5_mutex);
     H5::Exception::dontPrint();
     try {
-        return read_h5(path, options);
+        return read_h5(path, options, rgb_lab);
     } catch (const H5::Exception& e) {
         throw std::runtime_error(path + ": damaged or incomplete table (" + e.getDetailMsg() +
                                  "); re-bake or restore it");
     }
+}
+
+}  // namespace
+
+SkinTable read_table(const std::string& path, const TableReadOptions& options) {
+    return read_checked(path, options, true);
+}
+
+uint64_t read_table_identity(const std::string& path) {
+    TableReadOptions what;
+    what.load_stderr = false;
+    what.load_spectra = false;
+    return table_identity(read_checked(path, what, false));
 }
 
 std::string verify_table(const std::string& path) {

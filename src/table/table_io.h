@@ -27,10 +27,25 @@ float decode_stderr(uint8_t code);
 
 void write_table(const SkinTable& table, const std::string& path);
 
+// What read_table reads. A dataset that is skipped is not read at all (its checksum is then
+// not verified either: verify_table / `skinspace info` check every one); every dataset that is
+// read is verified as always.
 struct TableReadOptions {
     bool load_stderr = true;  // the maps never need it; skipping saves time and memory
+    // The spectra (PCA mean, basis and coefficients, or the full reflectance). The inverse and
+    // the colours need none of them: without them (SkinTable::spectra_loaded false) the table
+    // holds the grid, wavelengths, node colours and provenance, table_identity() is the same,
+    // and asking it for a spectrum throws std::logic_error. On lut/default.h5 it skips 17 MB of
+    // coefficients (one colour through `skinspace invert --rgb-csv`: tools/bench/cli_startup_tool).
+    bool load_spectra = true;
 };
 SkinTable read_table(const std::string& path, const TableReadOptions& options = {});
+
+// table_identity() of the table at `path`, reading only what it hashes: the provenance, the
+// grid, the wavelengths and the node XYZ, each verified as read_table does (the other datasets
+// are not read: verify_table checks them). What `skinspace --version` prints: ~0.05 s on
+// lut/default.h5 instead of 2.5 s and 557 MB for a full read. Throws as read_table.
+uint64_t read_table_identity(const std::string& path);
 
 // Verifies every checksum without keeping the data; returns "" when intact, else the problem.
 std::string verify_table(const std::string& path);

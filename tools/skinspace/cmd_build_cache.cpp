@@ -39,7 +39,7 @@ void add_build_cache_command(CLI::App& app) {
         refuse_output_over_inputs({out}, {table});
         check_output_folder(out);  // before the lattice is solved (minutes at the default 64^3)
         auto t0 = std::chrono::steady_clock::now();
-        InverseMap inverse(std::make_shared<const ForwardMap>(load_map_table(table)));
+        InverseMap inverse(std::make_shared<const ForwardMap>(load_colour_table(table)));  // no spectra needed
         RgbCacheOptions opt;
         opt.resolution = o->resolution;
         opt.min_occlusion = o->min_occlusion;

@@ -221,8 +221,9 @@ void add_invert_command(CLI::App& app) {
                 converter.convert_rgb(working.data(), working.size() / 3, src, kWorkingColorSpace);
             // Default method: the cache when the table's cache file is usable (same answers as
             // for images, and a colour in a trusted cell needs no fit), else flann (no build).
+            // Colours only: no method reads the spectra, and the output has none.
             InverterTables tables;
-            tables.forward = std::make_shared<const ForwardMap>(load_map_table(setup.table_path));
+            tables.forward = std::make_shared<const ForwardMap>(load_colour_table(setup.table_path));
             if (o->method.empty()) {
                 tables.inverse = std::make_shared<const InverseMap>(tables.forward, setup.inverse);
                 if (auto c = load_cache_if_usable(*tables.inverse, o->table))
@@ -292,7 +293,10 @@ void add_invert_command(CLI::App& app) {
                                 "lower --strip-rows (default 64)", false);
         }
         const auto t_start = std::chrono::steady_clock::now();
-        const auto inverter = make_inverter(setup);
+        // Colours only, as for the CSV: the maps hold no spectra.
+        InverterTables tables;
+        tables.forward = std::make_shared<const ForwardMap>(load_colour_table(setup.table_path));
+        const auto inverter = make_inverter(setup, tables);
         // The gamut ceiling: for auto (built with the cache if need be), and for the warning
         // when the user chose no gain (only where a cache is at hand).
         const auto ceiling = gamut_ceiling_for(*inverter, exposure.automatic);
