@@ -73,28 +73,9 @@ InverseMap::InverseMap(std::shared_ptr<const ForwardMap> forward, InverseOptions
     // node would be the same point, and the candidate's o is computed in closed form instead.
     if (!m_options.prior.fit_occlusion || m_options.knn_space == KnnSpace::chroma)
         m_options.occlusion_levels = {1.0};
-    const SkinTable& t = m_forward->table();
-    const size_t n = t.nodes();
-    m_node_u.resize(n);
-    for (size_t node = 0; node < n; ++node) {
-        size_t rest = node;
-        for (int d = kParamCount - 1; d >= 0; --d) {
-            int nd = t.grid.axes[d].nodes;
-            size_t i = rest % size_t(nd);
-            rest /= size_t(nd);
-            m_node_u[node][d] = m_forward->u_min(d) + (m_forward->u_max(d) - m_forward->u_min(d)) * double(i) / (nd - 1);
-        }
-    }
-    m_node_ln_mean.resize(n);
-    m_node_value.resize(kParamCount * n);
-    for (size_t node = 0; node < n; ++node) {
-        auto a = params_to_array(m_forward->from_warped(m_node_u[node]));
-        for (int d = 0; d < kParamCount; ++d) m_node_value[kParamCount * node + d] = a[d];
-    }
-    for (size_t node = 0; node < n; ++node) {
-        Eigen::Vector3d rgb(t.rgb_linear[3 * node], t.rgb_linear[3 * node + 1], t.rgb_linear[3 * node + 2]);
-        m_node_ln_mean[node] = float(rgb.cwiseMax(kLogFloor).array().log().mean());
-    }
+    // Per node, the warped coordinates, natural values and mean ln channel are computed where
+    // a fit or the uncertainty needs them (node_u(), node_value(), node_ln_mean(): k nodes a
+    // colour), not stored: for lut/default.h5 the arrays were 18 MB, filled at every start.
     // The index's points (a feature per node and occlusion level): on first use (index()).
 
     // Start grid: melanin x blood at the prior's centre for the other three, indexed by
@@ -119,6 +100,29 @@ InverseMap::InverseMap(std::shared_ptr<const ForwardMap> forward, InverseOptions
             m_start_ln_mean.push_back(m);
         }
     m_start_index = std::make_unique<KnnIndex>(std::move(spts));
+}
+
+WarpedParams InverseMap::node_u(size_t node) const {
+    const SkinTable& t = m_forward->table();
+    WarpedParams u;
+    size_t rest = node;
+    for (int d = kParamCount - 1; d >= 0; --d) {
+        int nd = t.grid.axes[d].nodes;
+        size_t i = rest % size_t(nd);
+        rest /= size_t(nd);
+        u[d] = m_forward->u_min(d) + (m_forward->u_max(d) - m_forward->u_min(d)) * double(i) / (nd - 1);
+    }
+    return u;
+}
+
+std::array<double, kParamCount> InverseMap::node_value(size_t node) const {
+    return params_to_array(m_forward->from_warped(node_u(node)));
+}
+
+double InverseMap::node_ln_mean(size_t node) const {
+    const SkinTable& t = m_forward->table();
+    Eigen::Vector3d rgb(t.rgb_linear[3 * node], t.rgb_linear[3 * node + 1], t.rgb_linear[3 * node + 2]);
+    return double(float(rgb.cwiseMax(kLogFloor).array().log().mean()));
 }
 
 const KnnIndex& InverseMap::index() const {
@@ -245,7 +249,7 @@ void InverseMap::add_uncertainty(const Eigen::Vector3d& xyz_target, const Eigen:
                        : 1.0;
         double de = ciede2000(xyz_to_lab(o * xyz, m_forward->white_xyz()), lab_target);
         double w = std::exp(-0.5 * de * de / (m_options.uncertainty_de00 * m_options.uncertainty_de00));
-        const double* a = &m_node_value[kParamCount * node];
+        const std::array<double, kParamCount> a = node_value(node);
         for (int d = 0; d < kParamCount; ++d) {
             s1[d] += w * a[d];
             s2[d] += w * a[d] * a[d];
@@ -282,9 +286,10 @@ FitVector InverseMap::select_start(const Eigen::Vector3d& rgb, const Eigen::Vect
     for (size_t i = 0; i < k; ++i) {
         size_t node = node_of(idx[i]);
         FitVector x;
-        for (int d = 0; d < kParamCount; ++d) x[d] = m_node_u[node][d];
+        const WarpedParams u = node_u(node);
+        for (int d = 0; d < kParamCount; ++d) x[d] = u[d];
         // Least-squares grey factor in ln RGB, clamped to the box of ln o.
-        x[kParamCount] = std::clamp(ln_q - double(m_node_ln_mean[node]), ln_o_min, 0.0);
+        x[kParamCount] = std::clamp(ln_q - node_ln_mean(node), ln_o_min, 0.0);
         Eigen::Vector3d xyz(t.xyz[3 * node], t.xyz[3 * node + 1], t.xyz[3 * node + 2]);
         // Ranked as the fit ranks its results (refine.h): closure first, so that the wall does
         // not steer the fallback away from the nodes that match the colour.

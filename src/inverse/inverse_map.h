@@ -171,9 +171,12 @@ private:
     mutable std::once_flag m_index_once, m_posterior_once;
     mutable std::unique_ptr<KnnIndex> m_index;
     mutable std::unique_ptr<PosteriorStart> m_posterior;
-    std::vector<WarpedParams> m_node_u;  // warped coordinates per node
-    std::vector<float> m_node_ln_mean;   // mean ln linear sRGB channel per node
-    std::vector<double> m_node_value;    // natural parameter values per node (N x 5)
+    // Of table node `node`, computed on demand (a fit's start and the kNN spread read k nodes):
+    // its warped coordinates, its natural parameter values, and the mean ln of its linear sRGB
+    // channels (rounded to float, as it was stored before).
+    WarpedParams node_u(size_t node) const;
+    std::array<double, kParamCount> node_value(size_t node) const;
+    double node_ln_mean(size_t node) const;
     // Start grid of the staged fit (kStartGrid^2 melanin x blood points, rest at the prior).
     static constexpr int kStartGrid = 64;
     std::unique_ptr<KnnIndex> m_start_index;  // chromaticity of each point
