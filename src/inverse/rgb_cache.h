@@ -41,7 +41,10 @@
 // version and options), min_occlusion and in_gamut_de00, the data, then an FNV-1a 64 checksum
 // of all preceding bytes.
 // Written atomically. load() refuses a wrong magic / version / size, a checksum mismatch and a
-// cache built from another table, each with a message naming the file and what to do.
+// cache built from another table, each with a message naming the file and what to do. A
+// well-formed file is read straight into the lattice arrays and checksummed on the way (one
+// copy in memory: lut/default.h5.cache is 15.7 MB); any other goes through one buffer, checked
+// in the format's order, so that every problem is named as before.
 //
 // Thread-safety: immutable after build / load; lookups and invert() are const and safe from any
 // number of threads. The batch calls run OpenMP over the colours. build() runs OpenMP.
@@ -54,6 +57,8 @@
 #include "table/table_identity.h"
 
 namespace skinspace {
+
+class BinaryReader;  // core/binary_io.h
 
 constexpr int kRgbCacheFormatVersion = 2;  // 2: records the inverse identity
 
@@ -163,6 +168,11 @@ private:
     // solved corners, times inv (1 / their total weight): the one interpolation of them.
     void interpolate_uncertainty(size_t base, const float w[8], float inv, float out[kFitDims]) const;
     void init_derived();
+    // The file's parts (rgb_cache_file.cpp): the header fields, the whole-file reader that
+    // reports every problem, and the direct reader of a well-formed file.
+    static void read_header(BinaryReader& r, const std::string& path, RgbCache& c, uint64_t& nx, uint64_t& na);
+    static RgbCache load_buffered(const std::string& path);
+    static bool load_direct(const std::string& path, uint64_t file_bytes, RgbCache& c);
     Eigen::Vector3d point_rgb(size_t point) const;
     void continuation(const InverseMap& inverse, const std::vector<size_t>& todo, const RgbCacheOptions& opt);
     void check_cells(const InverseMap& inverse, const RgbCacheOptions& opt);

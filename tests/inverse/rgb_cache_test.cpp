@@ -11,6 +11,7 @@
 
 #include "color/ciede2000.h"
 #include "color/cielab.h"
+#include "core/checksum.h"
 #include "inverse/cache_fixture.h"
 
 namespace skinspace {
@@ -167,6 +168,59 @@ TEST(RgbCache, RefusesCorruptTruncatedAndForeignFiles) {
     version[8] = 99;
     expect_refused(version, "format version 99");
     EXPECT_THROW(RgbCache::load(dir.file("missing.cache"), t), std::runtime_error);
+}
+
+// load() reads a well-formed file straight into the lattice and any other through one buffer
+// (rgb_cache_file.cpp); either way a damaged file gets the message of the format's order
+// (the checksum before the header's fields), and bytes between the data and the checksum
+// count in it.
+TEST(RgbCache, BothReadersReportTheChecksumFirst) {
+    testing::TempDir dir;
+    const std::string p = dir.file("t.cache");
+    cache().save(p);
+    const SkinTable& t = inverse().forward().table();
+    std::string bytes;
+    {
+        std::ifstream in(p, std::ios::binary);
+        bytes.assign(std::istreambuf_iterator<char>(in), {});
+    }
+    auto message = [&](const std::string& content) -> std::string {
+        std::ofstream(p, std::ios::binary | std::ios::trunc) << content;
+        try {
+            RgbCache::load(p, t);
+        } catch (const std::runtime_error& e) {
+            return e.what();
+        }
+        return "";
+    };
+    // Every byte of the header after the version (type sizes, lattice, identities, sizes), and
+    // the stored checksum itself: the direct reader declines or finds the mismatch, and the
+    // message is the checksum's.
+    for (size_t off = 12; off < 200; ++off) {
+        std::string flipped = bytes;
+        flipped[off] ^= 0x04;
+        EXPECT_NE(message(flipped).find("checksum mismatch"), std::string::npos) << "offset " << off;
+    }
+    std::string last = bytes;
+    last.back() ^= 0x01;
+    EXPECT_NE(message(last).find("checksum mismatch"), std::string::npos);
+    // Bytes after the data: checksummed (a valid checksum over them loads the same lattice).
+    std::string extra = bytes.substr(0, bytes.size() - 8) + "12345678";
+    EXPECT_NE(message(extra + bytes.substr(bytes.size() - 8)).find("checksum mismatch"), std::string::npos);
+    const uint64_t sum = fnv1a64(extra.data(), extra.size());
+    extra.append(reinterpret_cast<const char*>(&sum), sizeof sum);
+    EXPECT_EQ(message(extra), "");
+    const RgbCache c = RgbCache::load(p, t);
+    EXPECT_EQ(c.solved_points(), cache().solved_points());
+    std::mt19937_64 rng(4);
+    for (int i = 0; i < 20; ++i) {
+        const Eigen::Vector3d rgb = inverse().forward().color(testing::random_typical(rng)).rgb_linear;
+        const float q[3] = {float(rgb[0]), float(rgb[1]), float(rgb[2])};
+        FitVector a, b;
+        ASSERT_TRUE(cache().lookup(q, a));
+        ASSERT_TRUE(c.lookup(q, b));
+        EXPECT_EQ(a, b) << i;
+    }
 }
 
 TEST(RgbCache, AnyInputIsSafe) {
