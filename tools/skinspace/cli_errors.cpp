@@ -16,7 +16,7 @@
 #include "core/checksum.h"
 #include "core/paths.h"
 #include "inverse/rgb_cache.h"
-#include "table/table_info.h"
+#include "table/table_io.h"
 
 namespace skinspace::cli {
 
@@ -161,11 +161,15 @@ std::string version_text() {
     if (!std::filesystem::exists(table, ec)) {
         o << "table: " << table << " (missing)\n";
     } else {
-        const TableInfo info = inspect_table(table);
-        if (info.intact)
-            o << "table: " << table << " (id " << hex64(table_identity(info.table)) << ", " << info.file_bytes << " bytes)\n";
-        else
-            o << "table: " << table << " (unusable: " << info.problem << ")\n";
+        // Only what the identity hashes is read (and verified): `skinspace info` verifies every
+        // dataset.
+        try {
+            const uint64_t id = read_table_identity(table);
+            const uint64_t bytes = std::filesystem::file_size(table, ec);
+            o << "table: " << table << " (id " << hex64(id) << ", " << (ec ? 0 : bytes) << " bytes)\n";
+        } catch (const std::exception& e) {
+            o << "table: " << table << " (unusable: " << e.what() << ")\n";
+        }
     }
     o << "libraries: OpenColorIO " << OCIO_VERSION << ", OpenEXR " << OPENEXR_VERSION_STRING << ", OpenImageIO "
       << OIIO_VERSION_STRING << ", HDF5 " << H5_VERS_MAJOR << "." << H5_VERS_MINOR << "." << H5_VERS_RELEASE
