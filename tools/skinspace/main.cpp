@@ -19,7 +19,9 @@ namespace {
 // udim_batch_tool, perf: a third of the capture run's CPU in libgomp's spin). libgomp reads
 // the policy when it is loaded, before main, so the image commands set it and re-execute
 // themselves once. A user's own OMP_WAIT_POLICY is kept; if the re-execution fails the
-// command runs as it is.
+// command runs as it is. `invert --rgb-csv` too: one colour ran 0.29 s without the
+// re-execution against 0.25 s with it (the spinning thread took +50 ms of CPU on the loaded
+// 2 cores; the second start costs ~0.02 s; tools/bench/cli_startup_tool, issue 13).
 void prefer_passive_openmp_wait(int argc, char** argv) {
     static const char* const kImageCommands[] = {"invert", "reconstruct", "edit", "demo"};
     if (argc < 2 || std::getenv("OMP_WAIT_POLICY")) return;
