@@ -7,6 +7,7 @@
 
 #include "color/cielab.h"
 #include "color/srgb.h"
+#include "core/huge_pages.h"
 
 namespace skinspace {
 
@@ -61,7 +62,7 @@ ForwardMap::ForwardMap(std::shared_ptr<const SkinTable> table, ColorInterpolatio
     } else if (t.full_spectra.size() != n * W) {
         throw std::invalid_argument("ForwardMap: full spectra do not match nodes x wavelengths");
     }
-    m_color.assign(4 * n, 0.0f);
+    resize_on_huge_pages(m_color, 4 * n);  // zeros (the 4th float of each node stays 0)
     for (size_t i = 0; i < n; ++i)
         for (size_t k = 0; k < 3; ++k) {
             double v = t.xyz[3 * i + k];

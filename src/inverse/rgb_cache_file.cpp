@@ -11,6 +11,7 @@
 
 #include "core/atomic_file.h"
 #include "core/binary_io.h"
+#include "core/huge_pages.h"
 #include "core/input_limits.h"
 #include "inverse/rgb_cache.h"
 
@@ -140,8 +141,8 @@ bool RgbCache::load_direct(const std::string& path, uint64_t file_bytes, RgbCach
     }
     const uint64_t data_bytes = (nx + na) * sizeof(float);
     if (header_bytes + data_bytes + sizeof(uint64_t) > file_bytes) return false;
-    c.m_x.resize(nx);
-    c.m_aux.resize(na);
+    resize_on_huge_pages(c.m_x, nx);  // core/huge_pages.h: fewer page faults
+    resize_on_huge_pages(c.m_aux, na);
     if (std::fseek(f.get(), long(header_bytes), SEEK_SET) != 0 || !read_exactly(f.get(), c.m_x.data(), nx * sizeof(float)) ||
         !read_exactly(f.get(), c.m_aux.data(), na * sizeof(float)))
         return false;

@@ -12,6 +12,7 @@
 #include "core/atomic_file.h"
 #include "core/checksum.h"
 #include "core/format.h"
+#include "core/huge_pages.h"
 #include "table/table_identity.h"
 
 namespace skinspace {
@@ -121,7 +122,7 @@ std::vector<T> read_dataset(const H5::Group& g, const std::string& name, size_t 
             throw std::runtime_error(path + ": dataset '" + name + "' has elements of " +
                                      std::to_string(ds.getDataType().getSize()) + " bytes, expected " +
                                      std::to_string(sizeof(T)) + ": the file is damaged or not a skinspace table");
-        v.resize(expect);
+        resize_on_huge_pages(v, expect);  // the node colours: 2.6 MB each for lut/default.h5
         if (expect) ds.read(v.data(), h5type<T>());
     } catch (const H5::Exception& e) {
         throw std::runtime_error(path + ": dataset '" + name + "' cannot be read (" +
