@@ -1,6 +1,7 @@
 #include "table/table_info.h"
 
 #include <algorithm>
+#include <array>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -43,13 +44,27 @@ TableInfo inspect_table(const std::string& path) {
     info.file_bytes = std::filesystem::file_size(path, ec);
     if (ec) info.file_bytes = 0;  // file_size returns uintmax_t(-1) on error
     try {
-        info.table = read_table(path);
+        // Every dataset read and verified; the standard errors counted per 8-bit code instead of
+        // decoded (lut/default.h5: 557 MB and 2.5 s before). decode_stderr increases with the
+        // code, so the value of rank n / 2 and the largest follow from the counts exactly as
+        // from the decoded values.
+        std::array<uint64_t, 256> counts{};
+        TableReadOptions all;
+        all.load_stderr = false;
+        all.stderr_code_counts = &counts;
+        info.table = read_table(path, all);
         info.intact = true;
-        std::vector<float> se = info.table.spectra_stderr;
-        if (!se.empty()) {
-            std::nth_element(se.begin(), se.begin() + long(se.size() / 2), se.end());
-            info.stderr_median = se[se.size() / 2];
-            info.stderr_max = *std::max_element(se.begin(), se.end());
+        uint64_t total = 0;
+        for (uint64_t c : counts) total += c;
+        if (total > 0) {
+            const uint64_t rank = total / 2;  // 0-based, as nth_element at size / 2
+            uint64_t below = 0;
+            int code = 0;
+            while (below + counts[size_t(code)] <= rank) below += counts[size_t(code++)];
+            info.stderr_median = decode_stderr(uint8_t(code));
+            int top = 255;
+            while (counts[size_t(top)] == 0) --top;
+            info.stderr_max = decode_stderr(uint8_t(top));
         }
     } catch (const std::exception& e) {
         info.problem = e.what();

@@ -13,7 +13,7 @@ struct TableInfo {
     bool intact = false;
     std::string problem;     // empty when intact
     uint64_t file_bytes = 0;
-    SkinTable table;         // filled when intact (spectra kept; stderr decoded)
+    SkinTable table;         // filled when intact (spectra kept; stderr summarised below, not kept)
     double stderr_median = 0, stderr_max = 0;  // of R over all nodes and wavelengths
 };
 

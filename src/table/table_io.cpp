@@ -288,12 +288,19 @@ SkinTable read_h5(const std::string& path, const TableReadOptions& opt, bool rgb
     } else {
         t.full_spectra = read_dataset<float>(spectra, "reflectance", N * W, path);
     }
-    if (opt.load_stderr) {
+    if (opt.load_stderr || opt.stderr_code_counts) {
         H5::DataSet sc = spectra.openDataSet("stderr_code");
         size_t n = size_t(sc.getSpace().getSimpleExtentNpoints());
         std::vector<uint8_t> codes = read_dataset<uint8_t>(spectra, "stderr_code", n == 0 ? 0 : N * W, path);
-        t.spectra_stderr.resize(codes.size());
-        for (size_t i = 0; i < codes.size(); ++i) t.spectra_stderr[i] = decode_stderr(codes[i]);
+        if (opt.stderr_code_counts) {
+            std::array<uint64_t, 256>& counts = *opt.stderr_code_counts;
+            counts.fill(0);
+            for (uint8_t c : codes) ++counts[c];
+        }
+        if (opt.load_stderr) {
+            t.spectra_stderr.resize(codes.size());
+            for (size_t i = 0; i < codes.size(); ++i) t.spectra_stderr[i] = decode_stderr(codes[i]);
+        }
     }
     H5::Group color = f.openGroup("/color");
     t.xyz = read_dataset<float>(color, "xyz", N * 3, path);
@@ -361,7 +368,12 @@ uint64_t read_table_identity(const std::string& path) {
 
 std::string verify_table(const std::string& path) {
     try {
-        read_table(path, TableReadOptions{true});
+        // Every dataset, the standard errors counted rather than decoded (the same checksums).
+        std::array<uint64_t, 256> counts{};
+        TableReadOptions all;
+        all.load_stderr = false;
+        all.stderr_code_counts = &counts;
+        read_table(path, all);
         return "";
     } catch (const std::exception& e) {
         return e.what();

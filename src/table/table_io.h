@@ -10,6 +10,8 @@
 //
 // Writes are atomic (temporary file + rename). Not thread-safe: HDF5 is serialised here
 // (one table I/O at a time per process).
+#include <array>
+#include <cstdint>
 #include <string>
 
 #include "table/skin_table.h"
@@ -38,6 +40,11 @@ struct TableReadOptions {
     // and asking it for a spectrum throws std::logic_error. On lut/default.h5 it skips 17 MB of
     // coefficients (one colour through `skinspace invert --rgb-csv`: tools/bench/cli_startup_tool).
     bool load_spectra = true;
+    // When given, the standard-error codes are read and verified whether or not load_stderr
+    // decodes them, and counted here: (*stderr_code_counts)[c] = how many values carry code c
+    // (decode_stderr(c) is the value, increasing with c). What `skinspace info` summarises
+    // without 4 bytes a value decoded (lut/default.h5: 67M values, 267 MB as floats).
+    std::array<uint64_t, 256>* stderr_code_counts = nullptr;
 };
 SkinTable read_table(const std::string& path, const TableReadOptions& options = {});
 
