@@ -7,6 +7,7 @@
 
 #include "color/cielab.h"
 #include "color/srgb.h"
+#include "core/huge_pages.h"
 
 namespace skinspace {
 
@@ -49,7 +50,9 @@ ForwardMap::ForwardMap(std::shared_ptr<const SkinTable> table, ColorInterpolatio
         throw std::invalid_argument("ForwardMap: table xyz has " + std::to_string(t.xyz.size()) +
                                     " values, expected 3 x " + std::to_string(n));
     size_t W = t.wavelengths();
-    if (t.pca_components > 0) {
+    if (!t.spectra_loaded) {
+        // Colours only (skin_table.h): the spectrum paths throw (SkinTable::require_spectra).
+    } else if (t.pca_components > 0) {
         size_t C = size_t(t.pca_components);
         if (t.coefficients.size() != n * C || t.basis.size() != C * W || t.mean_ln_r.size() != W)
             throw std::invalid_argument("ForwardMap: PCA arrays do not match nodes x components x wavelengths");
@@ -59,7 +62,7 @@ ForwardMap::ForwardMap(std::shared_ptr<const SkinTable> table, ColorInterpolatio
     } else if (t.full_spectra.size() != n * W) {
         throw std::invalid_argument("ForwardMap: full spectra do not match nodes x wavelengths");
     }
-    m_color.assign(4 * n, 0.0f);
+    resize_on_huge_pages(m_color, 4 * n);  // zeros (the 4th float of each node stays 0)
     for (size_t i = 0; i < n; ++i)
         for (size_t k = 0; k < 3; ++k) {
             double v = t.xyz[3 * i + k];
@@ -183,6 +186,7 @@ void ForwardMap::spectrum_coefficients(const Cell& cell, double* coef) const {
 
 bool ForwardMap::spectrum(const SkinParams& p, double* out) const {
     const SkinTable& t = *m_table;
+    t.require_spectra("ForwardMap::spectrum");
     WarpedParams u = to_warped(p);
     bool clamped = clamp_warped(u);
     Cell cell = locate(u);
