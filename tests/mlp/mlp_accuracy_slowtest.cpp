@@ -97,8 +97,16 @@ TEST(MlpAccuracy, DecoderSpectraMatchTableNodes) {
 
 TEST(MlpAccuracy, RampIsSmootherThanFlann) {
     const ForwardMap& f = inverse().forward();
-    const SkinRamp ramp = acceptance_ramp();
-    const Eigen::Vector3d ca = f.color(ramp.light).rgb_linear, cb = f.color(ramp.dark).rgb_linear;
+    SkinRamp ramp = acceptance_ramp();
+    // The ramp's other parameters and its occlusion where the inverse's prior centres skin (the
+    // shipped table's skin prior; MODEL.md's defaults on a typical-prior table).
+    const FitPrior& prior = inverse().options().prior;
+    for (SkinParams* p : {&ramp.light, &ramp.dark}) {
+        p->eumelanin_ratio = prior.center_value[1];
+        p->oxygenation = prior.center_value[3];
+    }
+    const double o_ramp = std::min(1.0, prior.occlusion_center);
+    const Eigen::Vector3d ca = o_ramp * f.color(ramp.light).rgb_linear, cb = o_ramp * f.color(ramp.dark).rgb_linear;
     std::vector<float> rgb;
     std::vector<InverseResult> flann;
     for (int i = 0; i <= 1000; ++i) {
