@@ -138,16 +138,18 @@ TEST(RgbCache, RefusesAnotherTable) {
     }
 }
 
+// Saves the shared cache to `path` and returns the file's bytes.
+std::string save_and_read(const std::string& path) {
+    cache().save(path);
+    std::ifstream in(path, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
 TEST(RgbCache, RefusesCorruptTruncatedAndForeignFiles) {
     testing::TempDir dir;
     const std::string p = dir.file("t.cache");
-    cache().save(p);
+    const std::string bytes = save_and_read(p);
     const SkinTable& t = inverse().forward().table();
-    std::string bytes;
-    {
-        std::ifstream in(p, std::ios::binary);
-        bytes.assign(std::istreambuf_iterator<char>(in), {});
-    }
     auto expect_refused = [&](const std::string& content, const std::string& what) {
         std::ofstream(p, std::ios::binary | std::ios::trunc) << content;
         try {
@@ -177,13 +179,8 @@ TEST(RgbCache, RefusesCorruptTruncatedAndForeignFiles) {
 TEST(RgbCache, BothReadersReportTheChecksumFirst) {
     testing::TempDir dir;
     const std::string p = dir.file("t.cache");
-    cache().save(p);
+    const std::string bytes = save_and_read(p);
     const SkinTable& t = inverse().forward().table();
-    std::string bytes;
-    {
-        std::ifstream in(p, std::ios::binary);
-        bytes.assign(std::istreambuf_iterator<char>(in), {});
-    }
     auto message = [&](const std::string& content) -> std::string {
         std::ofstream(p, std::ios::binary | std::ios::trunc) << content;
         try {
