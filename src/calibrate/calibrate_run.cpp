@@ -94,7 +94,7 @@ std::string rewrite_toml(const ModelConfig& base, const Constants& k, const Cons
     return out.str();
 }
 
-std::string prior_source(const std::string& fit_on) {
+std::string skin_prior_rule(const std::string& fit_on) {
     return "skinspace calibrate on " + fit_on +
            ": per axis the 5th-95th percentile of the per-spectrum fits, centre their median; melanin: MODEL.md's "
            "typical range (the tone axis; the set's tones are not the population's); o ~ U[p5 of the fits, 1]";
@@ -175,7 +175,7 @@ CalibrationOutcome run_calibration(const CalibrateOptions& o) {
             const std::string on = fit_on + ", fold " + std::to_string(f) + " of " + std::to_string(o.folds) +
                                    " left out (spectra i with i mod " + std::to_string(o.folds) + " = " +
                                    std::to_string(f) + ")";
-            const SkinPrior prior = skin_prior_from_fits(fold_fit.params, base, prior_source(on));
+            const SkinPrior prior = skin_prior_from_fits(fold_fit.params, base, skin_prior_rule(on));
             r.fold_tomls.push_back(rewrite_toml(base, k, Constants{}, o.free, on, o.fold_output, "") + "\n" +
                                    skin_prior_toml(prior));
         }
@@ -241,7 +241,7 @@ CalibrationOutcome run_calibration(const CalibrateOptions& o) {
     std::istringstream lines(r.summary);
     for (std::string l; std::getline(lines, l);) header += "#   " + l + "\n";
     header += "#\n";
-    r.prior = skin_prior_from_fits(full.params, base, prior_source(fit_on));
+    r.prior = skin_prior_from_fits(full.params, base, skin_prior_rule(fit_on));
     r.toml = rewrite_toml(base, r.fitted, r.sd, o.free, fit_on, o.output, header) + "\n" + skin_prior_toml(r.prior);
     return r;
 }

@@ -49,13 +49,12 @@ void write_srgb_png(const std::string& path, const std::vector<float>& rgb_linea
 
 }  // namespace
 
-FaceSkin face_skin_for_inverse(const SkinTable& table, const InverseOptions& options, bool* typical) {
+FaceSkin face_skin_for_inverse(const SkinTable& table, const InverseOptions& options) {
+    // Compared by value, so resolved options (InverseMap::options()) work as well as raw ones.
     const InverseOptions prior = resolve_prior(table, options);
-    const bool is_typical =
-        prior.prior.typical_min == FitPrior{}.typical_min && prior.prior.typical_max == FitPrior{}.typical_max;
-    if (typical) *typical = is_typical;
-    return is_typical ? FaceSkin{}
-                      : face_skin_for_box(prior.prior.typical_min, prior.prior.typical_max, prior.prior.occlusion_center);
+    if (prior.prior.typical_min == FitPrior{}.typical_min && prior.prior.typical_max == FitPrior{}.typical_max)
+        return FaceSkin{};
+    return face_skin_for_box(prior.prior.typical_min, prior.prior.typical_max, prior.prior.occlusion_center);
 }
 
 DemoReport run_demo(const Inverter& inverter, const DemoOptions& options) {
@@ -66,8 +65,7 @@ DemoReport run_demo(const Inverter& inverter, const DemoOptions& options) {
     // The face is drawn from the inverse's own prior: MODEL.md's typical box, or the table's skin
     // prior (where measured skin lies in its model), so the demo measures the inverse on skin
     // as the table describes it.
-    bool typical = true;
-    const FaceSkin skin = face_skin_for_inverse(forward.table(), inverter.setup().inverse, &typical);
+    const FaceSkin skin = face_skin_for_inverse(forward.table(), inverter.setup().inverse);
     const FaceMaps face = synthesize_face(options.width, options.height, options.seed, skin);
     const size_t n = size_t(face.width) * size_t(face.height);
     std::array<const float*, kParamCount> p{};
@@ -76,7 +74,7 @@ DemoReport run_demo(const Inverter& inverter, const DemoOptions& options) {
     render_albedo(forward, p, face.occlusion.data(), n, rgb.data());
 
     DemoReport rep;
-    rep.prior = typical ? "MODEL.md's typical box" : describe_prior(forward.table(), inverter.setup().inverse.prior_source);
+    rep.prior = describe_prior(forward.table(), inverter.setup().inverse.prior_source);
     rep.albedo_path = options.out_dir + "/albedo.exr";
     rep.truth_path = options.out_dir + "/truth_maps.exr";
     rep.maps_path = options.out_dir + "/maps.exr";

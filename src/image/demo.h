@@ -40,8 +40,8 @@ struct DemoReport {
 
 // The face's skin for an inverse: MODEL.md's typical face (FaceSkin{}) when the inverse's
 // resolved prior is the typical box, else face_skin_for_box of its skin prior (demo_face.h).
-// `typical` (optional) says which.
-FaceSkin face_skin_for_inverse(const SkinTable& table, const InverseOptions& options, bool* typical = nullptr);
+// `options` may be raw (InverterSetup::inverse) or resolved (InverseMap::options()).
+FaceSkin face_skin_for_inverse(const SkinTable& table, const InverseOptions& options);
 
 DemoReport run_demo(const Inverter& inverter, const DemoOptions& options);
 

@@ -51,6 +51,14 @@ void RgbCache::save(const std::string& path) const {
 
 namespace {
 
+// What every message about an unusable cache ends with.
+constexpr const char* kRebuild = "; rebuild it with `skinspace build-cache`";
+
+// The one message of a checksum mismatch, whichever reader found it.
+std::runtime_error checksum_mismatch(const std::string& path) {
+    return std::runtime_error(path + ": RGB cache checksum mismatch (file corrupt or truncated)" + kRebuild);
+}
+
 // Reads n bytes at the file's offset; false on a short read or an error.
 bool read_exactly(std::FILE* f, void* p, size_t n) { return n == 0 || std::fread(p, 1, n, f) == n; }
 
@@ -60,7 +68,7 @@ bool read_exactly(std::FILE* f, void* p, size_t n) { return n == 0 || std::fread
 // into c; nx, na: the float counts of m_x and m_aux. Throws (BinaryReader, or naming the file)
 // for a field this build cannot use; the callers have checked the magic and version.
 void RgbCache::read_header(BinaryReader& r, const std::string& path, RgbCache& c, uint64_t& nx, uint64_t& na) {
-    const std::string rebuild = "; rebuild it with `skinspace build-cache`";
+    const std::string rebuild = kRebuild;
     uint32_t fs = r.get<uint32_t>(), ds = r.get<uint32_t>(), stride = r.get<uint32_t>(), aux = r.get<uint32_t>();
     if (fs != sizeof(float) || ds != sizeof(double) || stride != uint32_t(Slot::stride) || aux != uint32_t(AuxSlot::stride))
         throw std::runtime_error(path + ": RGB cache type sizes (float " + std::to_string(fs) + ", double " +
@@ -89,7 +97,7 @@ void RgbCache::read_header(BinaryReader& r, const std::string& path, RgbCache& c
 // cannot take, so that a damaged cache gets the same message as ever.
 RgbCache RgbCache::load_buffered(const std::string& path) {
     const std::string s = read_input_binary(path, InputKind::cache);  // bounded (core/input_limits.h)
-    const std::string rebuild = "; rebuild it with `skinspace build-cache`";
+    const std::string rebuild = kRebuild;
     if (s.size() < sizeof kMagic || std::memcmp(s.data(), kMagic, sizeof kMagic) != 0)
         throw std::runtime_error(path + ": not a skinspace RGB cache (bad magic)" + rebuild);
     BinaryReader r(s, s.size(), path, "skinspace RGB cache", rebuild);
@@ -101,8 +109,7 @@ RgbCache RgbCache::load_buffered(const std::string& path) {
                                  ", this library reads version " + std::to_string(kRgbCacheFormatVersion) + rebuild);
     if (s.size() < r.pos() + sizeof(uint64_t))
         throw std::runtime_error(path + ": truncated RGB cache" + rebuild);
-    if (!binary_checksum_ok(s))
-        throw std::runtime_error(path + ": RGB cache checksum mismatch (file corrupt or truncated)" + rebuild);
+    if (!binary_checksum_ok(s)) throw checksum_mismatch(path);
     RgbCache c;
     uint64_t nx = 0, na = 0;
     read_header(r, path, c, nx, na);
@@ -159,9 +166,7 @@ bool RgbCache::load_direct(const std::string& path, uint64_t file_bytes, RgbCach
     }
     uint64_t stored = 0;
     if (!read_exactly(f.get(), &stored, sizeof stored)) return false;
-    if (stored != h)
-        throw std::runtime_error(path + ": RGB cache checksum mismatch (file corrupt or truncated); rebuild it with "
-                                 "`skinspace build-cache`");
+    if (stored != h) throw checksum_mismatch(path);
     return true;
 }
 
@@ -172,7 +177,7 @@ RgbCache RgbCache::load(const std::string& path, const SkinTable& table, const I
     const uint64_t file_bytes = std::filesystem::file_size(path, ec);
     RgbCache c;
     if (ec || !load_direct(path, file_bytes, c)) c = load_buffered(path);
-    const std::string rebuild = "; rebuild it with `skinspace build-cache`";
+    const std::string rebuild = kRebuild;
     const uint64_t id = table_identity(table);
     if (id != c.m_table_id)
         throw std::runtime_error(path + ": this RGB cache was built from another table (cache: table id " +
