@@ -171,11 +171,17 @@ std::vector<float> read_mask_image(const std::string& path, int width, int heigh
                                      " pixels but the image is " + std::to_string(width) + " x " + std::to_string(height) +
                                      "; give a mask of the same size");
         const int c = in.channels() >= 3 ? 3 : 1;
-        std::vector<float> px(size_t(w) * size_t(h) * size_t(c));
-        in.read_channels(0, h, c, px.data());
         mask.resize(size_t(w) * size_t(h));
-        for (size_t i = 0; i < mask.size(); ++i)
-            mask[i] = c == 3 ? (px[3 * i] + px[3 * i + 1] + px[3 * i + 2]) / 3.0f : px[i];
+        // In strips: a 27 Mpx RGB mask read whole would take a 324 MB float copy first.
+        constexpr int kStripRows = 256;
+        std::vector<float> px(size_t(w) * size_t(std::min(h, kStripRows)) * size_t(c));
+        for (int row0 = 0; row0 < h; row0 += kStripRows) {
+            const int rows = std::min(kStripRows, h - row0);
+            in.read_channels(row0, rows, c, px.data());
+            float* dst = mask.data() + size_t(row0) * size_t(w);
+            const size_t n = size_t(rows) * size_t(w);
+            for (size_t i = 0; i < n; ++i) dst[i] = c == 3 ? (px[3 * i] + px[3 * i + 1] + px[3 * i + 2]) / 3.0f : px[i];
+        }
     }
     for (float& m : mask) m = std::isfinite(m) ? std::clamp(m, 0.0f, 1.0f) : 0.0f;
     return mask;

@@ -1,6 +1,7 @@
 #include "image/texture_invert.h"
 
 #include <algorithm>
+#include <future>
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -273,7 +274,8 @@ TextureInvertSummary invert_texture(const Inverter& inverter, const std::string&
         for (long ii = 0; ii < long(n); ++ii) {
             const size_t i = size_t(ii);
             for (size_t c = 0; c < 3; ++c) planes[c][i] = albedo[3 * i + c];
-            if (!mask.empty())
+            // Outside the mask the maps are 0 (the inverted pixels are written below).
+            if (!mask.empty() && !(mask[size_t(row0) * size_t(width) + i] > 0.5f))
                 for (size_t c = 3; c < n_planes; ++c) planes[c][i] = 0.0f;
         }
 #pragma omp parallel for schedule(static) reduction(+ : in_gamut, non_finite, non_positive)
@@ -337,31 +339,40 @@ ExposureHistogram texture_exposure_histogram(const GamutCeiling& ceiling, const 
     const InputColorConverter convert(input, options.color_space, options.ocio_config, reader->default_color_space(),
                                       nullptr);
     const StripConverter strip_convert(convert, reader->integer_bits());
-    std::vector<float> mask;
-    if (!options.mask_path.empty()) mask = read_skin_mask(options.mask_path, width, height);
+    // The mask is decoded on its own thread while the image is (two serial decoders: 27 Mpx
+    // JPEGs, 0.6 s each).
+    std::future<std::vector<float>> mask_read;
+    if (!options.mask_path.empty())
+        mask_read = std::async(std::launch::async, read_skin_mask, options.mask_path, width, height);
     // Larger strips than the inverse's: nothing but the colours is kept per pixel.
     const int strip = std::min(std::max(options.strip_rows, 256), height);
-    std::vector<float> rgb(3 * size_t(strip) * size_t(width));
     const uint64_t working_bytes = 3 * sizeof(float) * uint64_t(width) * uint64_t(height);
-    std::vector<float> working;
-    if (keep && working_bytes <= kKeepWorkingBytes) working.resize(3 * size_t(width) * size_t(height));
+    const size_t pixels = size_t(width) * size_t(height);
     ExposureHistogram hist;
-    for (int row0 = 0; row0 < height; row0 += strip) {
-        const int rows = std::min(strip, height - row0);
-        const size_t n = size_t(rows) * size_t(width);
-        reader->read_rows(row0, rows, rgb.data());
-        strip_convert.to_working(rgb.data(), n);
-        if (!working.empty()) std::copy(rgb.begin(), rgb.begin() + long(3 * n), working.begin() + long(3 * size_t(row0) * size_t(width)));
-        size_t m = n;
-        if (!mask.empty()) {
-            m = 0;  // compact the masked-in colours to the front
-            for (size_t i = 0; i < n; ++i) {
-                if (!(mask[size_t(row0) * size_t(width) + i] > 0.5f)) continue;
-                if (m != i) std::copy(&rgb[3 * i], &rgb[3 * i] + 3, &rgb[3 * m]);
-                ++m;
-            }
+    std::vector<float> mask;
+    std::vector<float> working;
+    if (keep && working_bytes <= kKeepWorkingBytes) {
+        // Kept: the whole image is read and converted while the mask decodes, then counted.
+        working.resize(3 * pixels);
+        for (int row0 = 0; row0 < height; row0 += strip) {
+            const int rows = std::min(strip, height - row0);
+            float* rgb = working.data() + 3 * size_t(row0) * size_t(width);
+            reader->read_rows(row0, rows, rgb);
+            strip_convert.to_working(rgb, size_t(rows) * size_t(width));
         }
-        add_to_exposure_histogram(ceiling, rgb.data(), m, hist);
+        if (mask_read.valid()) mask = mask_read.get();
+        add_to_exposure_histogram(ceiling, working.data(), pixels, hist, mask.empty() ? nullptr : mask.data());
+    } else {
+        if (mask_read.valid()) mask = mask_read.get();
+        std::vector<float> rgb(3 * size_t(strip) * size_t(width));
+        for (int row0 = 0; row0 < height; row0 += strip) {
+            const int rows = std::min(strip, height - row0);
+            const size_t n = size_t(rows) * size_t(width);
+            reader->read_rows(row0, rows, rgb.data());
+            strip_convert.to_working(rgb.data(), n);
+            add_to_exposure_histogram(ceiling, rgb.data(), n, hist,
+                                      mask.empty() ? nullptr : mask.data() + size_t(row0) * size_t(width));
+        }
     }
     if (keep) {
         keep->input = input;

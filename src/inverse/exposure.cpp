@@ -42,8 +42,10 @@ GamutCeiling::GamutCeiling(const RgbCache& cache, double in_gamut_de00)
     }
 }
 
-float GamutCeiling::max_gain(const float rgb[3]) const {
-    const float nan = std::numeric_limits<float>::quiet_NaN();
+float GamutCeiling::max_gain(const float rgb[3]) const { return float(std::exp(max_log_gain(rgb))); }
+
+double GamutCeiling::max_log_gain(const float rgb[3]) const {
+    const double nan = std::numeric_limits<double>::quiet_NaN();
     const float r = rgb[0], g = rgb[1], b = rgb[2];
     if (!(r > 0 && g > 0 && b > 0) || !(r < 1e30f && g < 1e30f && b < 1e30f)) return nan;
     const double lr = std::log(double(r)), lg = std::log(double(g)), lb = std::log(double(b));
@@ -65,18 +67,36 @@ float GamutCeiling::max_gain(const float rgb[3]) const {
     }
     // A pixel whose cell is mostly outside the model's chromaticities is unreachable.
     if (!(weight > 0.5)) return nan;
-    return float(std::exp(acc / weight - w));
+    return acc / weight - w;
 }
 
-void ExposureHistogram::add(float max_gain) {
-    if (!std::isfinite(max_gain) || !(max_gain >= kMinAutoGain)) {
+int ExposureHistogram::bin_of_log(double ln_max_gain) {
+    static const double ln_min = std::log(kMinAutoGain);
+    if (!std::isfinite(ln_max_gain) || !(ln_max_gain >= ln_min)) return -1;
+    const double t = (ln_max_gain + kLnMax) / kBin;
+    return int(std::clamp(t, 0.0, double(kBins - 1)));
+}
+
+void ExposureHistogram::add_log(double ln_max_gain) {
+    const int b = bin_of_log(ln_max_gain);
+    if (b < 0) {
         ++m_unreachable;
         return;
     }
-    const double t = (std::log(double(max_gain)) + kLnMax) / kBin;
-    const int b = int(std::clamp(t, 0.0, double(kBins - 1)));
     ++m_count[size_t(b)];
     ++m_reachable;
+}
+
+void ExposureHistogram::add(float max_gain) {
+    add_log(max_gain > 0 ? std::log(double(max_gain)) : std::numeric_limits<double>::quiet_NaN());
+}
+
+void ExposureHistogram::add_counts(const uint64_t* counts, uint64_t unreachable) {
+    for (int b = 0; b < kBins; ++b) {
+        m_count[size_t(b)] += counts[b];
+        m_reachable += counts[b];
+    }
+    m_unreachable += unreachable;
 }
 
 void ExposureHistogram::merge(const ExposureHistogram& other) {
@@ -124,11 +144,20 @@ std::unique_ptr<GamutCeiling> gamut_ceiling_for(const Inverter& inverter, bool b
     return std::make_unique<GamutCeiling>(load_or_build_full_cache(*inverse, table, inverter.setup().progress), in_gamut);
 }
 
-void add_to_exposure_histogram(const GamutCeiling& ceiling, const float* rgb, size_t n, ExposureHistogram& hist) {
-    std::vector<float> gains(n);
-#pragma omp parallel for schedule(static)
-    for (long i = 0; i < long(n); ++i) gains[size_t(i)] = ceiling.max_gain(rgb + 3 * size_t(i));
-    for (float g : gains) hist.add(g);  // serial: the histogram does not depend on the split
+void add_to_exposure_histogram(const GamutCeiling& ceiling, const float* rgb, size_t n, ExposureHistogram& hist,
+                               const float* mask) {
+    // Per-thread counts, summed: integer counts do not depend on the split.
+    std::vector<uint64_t> count(ExposureHistogram::kBins, 0);
+    uint64_t* counts = count.data();
+    uint64_t unreachable = 0;
+#pragma omp parallel for schedule(static) reduction(+ : counts[:ExposureHistogram::kBins], unreachable)
+    for (long i = 0; i < long(n); ++i) {
+        if (mask && !(mask[i] > 0.5f)) continue;
+        const int b = ExposureHistogram::bin_of_log(ceiling.max_log_gain(rgb + 3 * size_t(i)));
+        if (b < 0) ++unreachable;
+        else ++counts[b];
+    }
+    hist.add_counts(counts, unreachable);
 }
 
 void apply_exposure(float* rgb, size_t n, double gain) {

@@ -59,6 +59,9 @@ public:
     // be > 1), or NaN when no gain does (chromaticity outside the model's, a channel <= 0 or
     // non-finite).
     float max_gain(const float rgb[3]) const;
+    // ln of max_gain, NaN where that is NaN. The histogram's input: a texture's 20 M pixels
+    // need no exp here and log there (0.3 s of 2 cores).
+    double max_log_gain(const float rgb[3]) const;
 
 private:
     int m_n = 0;
@@ -71,6 +74,7 @@ private:
 class ExposureHistogram {
 public:
     void add(float max_gain);  // NaN = unreachable
+    void add_log(double ln_max_gain);  // the same from ln k_max (NaN = unreachable)
     void merge(const ExposureHistogram& other);
     uint64_t reachable() const { return m_reachable; }
     uint64_t unreachable() const { return m_unreachable; }
@@ -79,9 +83,14 @@ public:
     // The rule above; nullopt when no pixel is reachable.
     std::optional<double> auto_gain(double share = kAutoInGamutShare) const;
 
-private:
     static constexpr double kBin = 0.001, kLnMax = 12.0;
     static constexpr int kBins = int(2 * kLnMax / kBin) + 1;
+    // The bin of a reachable ln k_max; -1 when unreachable (NaN or below kMinAutoGain).
+    static int bin_of_log(double ln_max_gain);
+    // Adds counts[b] pixels to bin b (kBins entries) and `unreachable` to the unreachable count.
+    void add_counts(const uint64_t* counts, uint64_t unreachable);
+
+private:
     std::vector<uint64_t> m_count = std::vector<uint64_t>(kBins, 0);
     uint64_t m_reachable = 0, m_unreachable = 0;
 };
@@ -92,8 +101,10 @@ private:
 // The inverse options' in_gamut_de00 is the in-gamut rule.
 std::unique_ptr<GamutCeiling> gamut_ceiling_for(const Inverter& inverter, bool build);
 
-// Adds every colour (n x 3 linear Rec.709, row-major) to the histogram (OpenMP inside).
-void add_to_exposure_histogram(const GamutCeiling& ceiling, const float* rgb, size_t n, ExposureHistogram& hist);
+// Adds every colour (n x 3 linear Rec.709, row-major) to the histogram (OpenMP inside); with
+// `mask` (n weights) only the colours whose weight is > 0.5 (the texture mask's rule).
+void add_to_exposure_histogram(const GamutCeiling& ceiling, const float* rgb, size_t n, ExposureHistogram& hist,
+                               const float* mask = nullptr);
 
 // Multiplies n x 3 colours by gain (no-op for gain 1).
 void apply_exposure(float* rgb, size_t n, double gain);

@@ -30,9 +30,10 @@ size_t RgbCache::solved_points() const {
     return s;
 }
 
-bool RgbCache::interpolate(const float rgb[3], float acc[Slot::stride], float w[8], size_t& base) const {
+bool RgbCache::interpolate(const float rgb[3], float acc[Slot::stride], float w[8], size_t& base, bool clamp) const {
     const float r = rgb[0], g = rgb[1], b = rgb[2];
     if (!(r > 0 && g > 0 && b > 0)) return false;  // also NaN
+    if (clamp && !(r < 1e30f && g < 1e30f && b < 1e30f)) return false;  // also Inf
     const float lr = std::log(r), lg = std::log(g), lb = std::log(b);
     const float q[3] = {(lr + lg + lb) * (1.0f / 3.0f), lr - lg, lg - lb};
     const float top = float(m_n - 1);
@@ -40,6 +41,7 @@ bool RgbCache::interpolate(const float rgb[3], float acc[Slot::stride], float w[
     float f[3];
     for (int k = 0; k < 3; ++k) {
         float t = (q[k] - m_minf[k]) * m_inv_stepf[k];
+        if (clamp) t = std::clamp(t, 0.0f, top);
         if (!(t >= 0 && t <= top)) return false;  // also Inf
         int i = std::min(int(t), m_n - 2);
         idx[k] = size_t(i);
@@ -180,19 +182,41 @@ InverseResult RgbCache::invert(const InverseMap& inverse, const Eigen::Vector3d&
     const float q[3] = {float(rgb[0]), float(rgb[1]), float(rgb[2])};
     float acc[Slot::stride], w[8];
     size_t base = 0;
+    bool outside = false;  // valid, outside the lattice: off the gamut, read at the box (header)
     if (!rgb.allFinite() || !interpolate(q, acc, w, base)) {
-        if (fallback) return inverse.invert(rgb);
-        InverseResult r;
-        r.params = array_to_params(inverse.options().prior.center_value);
-        return r;
+        outside = rgb.allFinite() && interpolate(q, acc, w, base, true);
+        if (!outside) {
+            if (fallback) return inverse.invert(rgb);
+            InverseResult r;
+            r.params = array_to_params(inverse.options().prior.center_value);
+            return r;
+        }
     }
     const ForwardMap& forward = inverse.forward();
     const float inv = 1.0f / acc[Slot::valid];
     FitVector x0;
     for (int k = 0; k < kFitDims; ++k) x0[k] = double(acc[k] * inv);
+    // The interpolated solution as it stands, with its true residual.
+    auto as_is = [&] {
+        InverseResult a;
+        WarpedParams u;
+        for (int d = 0; d < kParamCount; ++d) u[d] = x0[d];
+        a.params = forward.from_warped(u);
+        a.occlusion = std::exp(x0[kParamCount]);
+        const Eigen::Vector3d lab_target = xyz_to_lab(linear_srgb_to_xyz(rgb), forward.white_xyz());
+        const Eigen::Vector3d lab = xyz_to_lab(a.occlusion * forward.xyz_warped(u), forward.white_xyz());
+        set_residual(a, ciede2000(lab, lab_target), rgb.minCoeff() > 0, inverse.options().in_gamut_de00);
+        return a;
+    };
     InverseResult r;
-    const bool refine = mode == CacheRefine::always || (mode == CacheRefine::untrusted && !(m_x[base * Slot::stride + Slot::trusted] > 0));
-    if (refine) {
+    const bool refine = mode == CacheRefine::always || (mode == CacheRefine::untrusted && (outside || !(m_x[base * Slot::stride + Slot::trusted] > 0)));
+    if (refine && outside) {
+        // Its projection: the fit from the box's solution, or that solution when closer in
+        // CIEDE2000 (the fit's cost is CIELAB distance plus the scaled prior). No retries:
+        // they serve colours inside the gamut.
+        r = inverse.invert_from(rgb, x0);
+        if (InverseResult a = as_is(); a.residual_de00 < r.residual_de00) r = a;
+    } else if (refine) {
         r = inverse.invert_from(rgb, x0);
         // The interpolated start can sit between two solution basins (see the header) and the
         // fit then stalls on a poor match; retry from the nearest solved corner, then by the
@@ -219,13 +243,7 @@ InverseResult RgbCache::invert(const InverseMap& inverse, const Eigen::Vector3d&
             if (r2.residual_de00 < r.residual_de00) return r2;
         }
     } else {
-        WarpedParams u;
-        for (int d = 0; d < kParamCount; ++d) u[d] = x0[d];
-        r.params = forward.from_warped(u);
-        r.occlusion = std::exp(x0[kParamCount]);
-        const Eigen::Vector3d lab_target = xyz_to_lab(linear_srgb_to_xyz(rgb), forward.white_xyz());
-        const Eigen::Vector3d lab = xyz_to_lab(r.occlusion * forward.xyz_warped(u), forward.white_xyz());
-        set_residual(r, ciede2000(lab, lab_target), rgb.minCoeff() > 0, inverse.options().in_gamut_de00);
+        r = as_is();
     }
     // Uncertainties: interpolated over the same solved corners.
     float a[kFitDims];

@@ -138,8 +138,15 @@ public:
 
     // A full InverseResult: interpolated start, optional refinement (inverse.invert_from),
     // true residual through the forward map, uncertainties interpolated from the lattice.
-    // A miss falls back to inverse.invert (FLANN) when `fallback`, else gives the prior centre,
-    // o = 1, residual kInvalidResidual, in_gamut 0. `inverse` must be on the cache's table.
+    // A valid colour (finite, every channel > 0) outside the lattice is off the gamut (the
+    // lattice holds every colour the model makes, padded), or darker than o_min times it, where
+    // CIEDE2000 hardly tells it from black: its start is the solution at the nearest lattice
+    // point (lattice coordinates clamped to the box, trilinear there), and its projection is
+    // the fit from that start (the nearest model colour in CIELAB, refine.h's closure stage)
+    // or the start itself when its CIEDE2000 residual is lower; `never` takes the start. One fit instead of the FLANN path's two (a capture's background:
+    // 4 M pixels, 170 k distinct colours). An invalid colour falls back to inverse.invert
+    // (FLANN) when `fallback`, else gives the prior centre, o = 1, residual kInvalidResidual,
+    // in_gamut 0. `inverse` must be on the cache's table.
     // With refinement, a fit that ends above kRefineAboveDe00 is retried from the nearest solved
     // corner's solution and then (with `fallback`) by inverse.invert; the best match is kept.
     // Not where every corner's fit is out of gamut: the colour is off the gamut and the fit from
@@ -162,8 +169,10 @@ private:
     };
     // Trilinear sum over the 8 corners of the colour's cell: acc[0..7] = sum w_c x_c (acc[7] =
     // the weight of the solved corners), w = the corner weights, base = the lower corner.
-    // False when the colour is outside the lattice or invalid.
-    bool interpolate(const float rgb[3], float acc[Slot::stride], float w[8], size_t& base) const;
+    // False when the colour is outside the lattice or invalid; with `clamp`, a valid colour
+    // outside is read at the nearest point of the lattice box (false only when invalid or no
+    // corner there is solved).
+    bool interpolate(const float rgb[3], float acc[Slot::stride], float w[8], size_t& base, bool clamp = false) const;
     // The uncertainties at corner weights w of the cell with lower corner `base`, over its
     // solved corners, times inv (1 / their total weight): the one interpolation of them.
     void interpolate_uncertainty(size_t base, const float w[8], float inv, float out[kFitDims]) const;

@@ -247,6 +247,41 @@ TEST(RgbCache, AnyInputIsSafe) {
         }
 }
 
+// A valid colour outside the lattice (here a model colour 20x too bright, or 100x too dark, or
+// pushed off the chromaticity box) is read at the lattice box and fitted
+// once from there (its projection), not by the FLANN path. Checked against that path, the
+// independent projection: the two residuals agree within kProjectionAgreeDe00 for most colours
+// (both are local fits of the same CIEDE2000 cost; neither is a global minimum), and never is
+// the cache's worse by more than kProjectionWorstDe00 on these near-gamut colours.
+TEST(RgbCache, OutsideTheLatticeIsProjectedFromTheBox) {
+    constexpr double kProjectionAgreeDe00 = 0.1, kProjectionWorstDe00 = 2.0;
+    const ForwardMap& f = inverse().forward();
+    std::mt19937_64 rng(77);
+    int outside = 0, agree = 0;
+    for (int i = 0; i < 90; ++i) {
+        Eigen::Vector3d rgb = f.color(testing::random_typical(rng)).rgb_linear;
+        if (i % 3 == 0) rgb *= 20.0;
+        else if (i % 3 == 1) rgb *= 0.01;
+        else rgb = Eigen::Vector3d(rgb[0] * 6.0, rgb[1], rgb[2] * 0.15);
+        const float q[3] = {float(rgb[0]), float(rgb[1]), float(rgb[2])};
+        FitVector x;
+        if (cache().lookup(q, x)) continue;  // still inside the (padded) lattice
+        ++outside;
+        const InverseResult never = cache().invert(inverse(), rgb, CacheRefine::never, false);
+        const InverseResult fit = cache().invert(inverse(), rgb, CacheRefine::untrusted, false);
+        const InverseResult flann = inverse().invert(rgb);
+        for (const InverseResult* r : {&never, &fit}) {
+            EXPECT_LT(r->residual_de00, kInvalidResidual) << "a projection, not the miss result: " << rgb.transpose();
+            for (double v : params_to_array(r->params)) EXPECT_TRUE(std::isfinite(v));
+        }
+        EXPECT_LE(fit.residual_de00, never.residual_de00 + 1e-9) << "the fit starts from the box's solution";
+        EXPECT_LE(fit.residual_de00, flann.residual_de00 + kProjectionWorstDe00) << rgb.transpose();
+        agree += fit.residual_de00 <= flann.residual_de00 + kProjectionAgreeDe00;
+    }
+    ASSERT_GE(outside, 30) << "the colours must leave the lattice to test this";
+    EXPECT_GE(agree, outside * 9 / 10) << agree << " of " << outside;
+}
+
 TEST(RgbCache, BatchEqualsSingle) {
     std::mt19937_64 rng(5);
     std::vector<float> rgb;
