@@ -2,7 +2,7 @@
 //
 // usage: continuity_tool [TABLE=lut/default.h5] [--colours N=1000] [--relative E=1e-3]
 //                        [--method cache|flann|both] [--worst K=5] [--fallback-de D]
-//                        [--closure-scale S]
+//                        [--closure-scale S] [--refine never|untrusted|always]
 //
 // --fallback-de, --closure-scale: InverseOptions::fallback_de00, prior.closure_prior_scale (experiments; with method cache a cache for
 // other options is built in memory, ~2 min).
@@ -15,6 +15,8 @@
 // Prints, per parameter and occlusion, the change as % of the axis' span (natural units; the
 // table's range, occlusion (0, 1]) median and p99 over the pairs in gamut (targets: median
 // <= 0.5 %, p99 <= 3 %), the per-pair maximum over the six axes, and the K worst pairs.
+// --refine: method cache's refinement (the CLI's default untrusted; never = the trilinear
+// lookup alone, continuous by construction where the cell's corners are solved).
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -96,7 +98,7 @@ void measure(const Inverter& inv, const char* set_name, const std::vector<float>
 }  // namespace
 
 int main(int argc, char** argv) try {
-    std::string path = default_table_path(), method = "both";
+    std::string path = default_table_path(), method = "both", refine = "untrusted";
     size_t n = 1000, worst_k = 5;
     double rel = 1e-3, fallback_de = NAN, closure_scale = NAN;
     for (int i = 1; i < argc; ++i) {
@@ -111,6 +113,7 @@ int main(int argc, char** argv) try {
         else if (a == "--worst") worst_k = std::stoul(next());
         else if (a == "--fallback-de") fallback_de = std::stod(next());
         else if (a == "--closure-scale") closure_scale = std::stod(next());
+        else if (a == "--refine") refine = next();
         else if (!a.empty() && a[0] == '-') throw std::invalid_argument("unknown option " + a);
         else path = a;
     }
@@ -144,6 +147,9 @@ int main(int argc, char** argv) try {
 
     InverterSetup setup;
     setup.table_path = path;
+    if (refine == "never") setup.refine = CacheRefine::never;
+    else if (refine == "always") setup.refine = CacheRefine::always;
+    else if (refine != "untrusted") throw std::invalid_argument("--refine " + refine + " is not one of: never, untrusted, always");
     if (std::isfinite(fallback_de)) setup.inverse.fallback_de00 = fallback_de;
     if (std::isfinite(closure_scale)) setup.inverse.prior.closure_prior_scale = closure_scale;
     tables.inverse = std::make_shared<const InverseMap>(tables.forward, setup.inverse);
