@@ -350,29 +350,22 @@ ExposureHistogram texture_exposure_histogram(const GamutCeiling& ceiling, const 
     const size_t pixels = size_t(width) * size_t(height);
     ExposureHistogram hist;
     std::vector<float> mask;
-    std::vector<float> working;
-    if (keep && working_bytes <= kKeepWorkingBytes) {
-        // Kept: the whole image is read and converted while the mask decodes, then counted.
-        working.resize(3 * pixels);
-        for (int row0 = 0; row0 < height; row0 += strip) {
-            const int rows = std::min(strip, height - row0);
-            float* rgb = working.data() + 3 * size_t(row0) * size_t(width);
-            reader->read_rows(row0, rows, rgb);
-            strip_convert.to_working(rgb, size_t(rows) * size_t(width));
-        }
+    // Kept: the whole image is read and converted while the mask decodes, then counted at once;
+    // else strip by strip, the mask first.
+    const bool keep_all = keep && working_bytes <= kKeepWorkingBytes;
+    std::vector<float> working(keep_all ? 3 * pixels : 0), rgb(keep_all ? 0 : 3 * size_t(strip) * size_t(width));
+    if (!keep_all && mask_read.valid()) mask = mask_read.get();
+    for (int row0 = 0; row0 < height; row0 += strip) {
+        const int rows = std::min(strip, height - row0);
+        const size_t n = size_t(rows) * size_t(width), first = size_t(row0) * size_t(width);
+        float* px = keep_all ? working.data() + 3 * first : rgb.data();
+        reader->read_rows(row0, rows, px);
+        strip_convert.to_working(px, n);
+        if (!keep_all) add_to_exposure_histogram(ceiling, px, n, hist, mask.empty() ? nullptr : mask.data() + first);
+    }
+    if (keep_all) {
         if (mask_read.valid()) mask = mask_read.get();
         add_to_exposure_histogram(ceiling, working.data(), pixels, hist, mask.empty() ? nullptr : mask.data());
-    } else {
-        if (mask_read.valid()) mask = mask_read.get();
-        std::vector<float> rgb(3 * size_t(strip) * size_t(width));
-        for (int row0 = 0; row0 < height; row0 += strip) {
-            const int rows = std::min(strip, height - row0);
-            const size_t n = size_t(rows) * size_t(width);
-            reader->read_rows(row0, rows, rgb.data());
-            strip_convert.to_working(rgb.data(), n);
-            add_to_exposure_histogram(ceiling, rgb.data(), n, hist,
-                                      mask.empty() ? nullptr : mask.data() + size_t(row0) * size_t(width));
-        }
     }
     if (keep) {
         keep->input = input;

@@ -77,18 +77,14 @@ int ExposureHistogram::bin_of_log(double ln_max_gain) {
     return int(std::clamp(t, 0.0, double(kBins - 1)));
 }
 
-void ExposureHistogram::add_log(double ln_max_gain) {
-    const int b = bin_of_log(ln_max_gain);
+void ExposureHistogram::add(float max_gain) {
+    const int b = bin_of_log(max_gain > 0 ? std::log(double(max_gain)) : std::numeric_limits<double>::quiet_NaN());
     if (b < 0) {
         ++m_unreachable;
         return;
     }
     ++m_count[size_t(b)];
     ++m_reachable;
-}
-
-void ExposureHistogram::add(float max_gain) {
-    add_log(max_gain > 0 ? std::log(double(max_gain)) : std::numeric_limits<double>::quiet_NaN());
 }
 
 void ExposureHistogram::add_counts(const uint64_t* counts, uint64_t unreachable) {

@@ -74,7 +74,6 @@ private:
 class ExposureHistogram {
 public:
     void add(float max_gain);  // NaN = unreachable
-    void add_log(double ln_max_gain);  // the same from ln k_max (NaN = unreachable)
     void merge(const ExposureHistogram& other);
     uint64_t reachable() const { return m_reachable; }
     uint64_t unreachable() const { return m_unreachable; }

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <stdexcept>
 
 #include "color/ciede2000.h"
 #include "color/cielab.h"
@@ -12,6 +13,13 @@
 #include "color/srgb.h"
 
 namespace skinspace {
+
+CacheRefine parse_cache_refine(const std::string& name, const std::string& what) {
+    if (name == "never") return CacheRefine::never;
+    if (name == "untrusted") return CacheRefine::untrusted;
+    if (name == "always") return CacheRefine::always;
+    throw std::invalid_argument(what + " '" + name + "' is not one of: never, untrusted, always");
+}
 
 std::string cache_path_for(const std::string& table_path) { return table_path + ".cache"; }
 

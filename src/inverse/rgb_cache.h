@@ -81,6 +81,9 @@ struct RgbCacheOptions {
 // When RgbCache::invert runs the fit from the interpolated start: never (lookup only), in
 // cells not trusted by the build's centre check only, or always.
 enum class CacheRefine { never, untrusted, always };
+// "never" | "untrusted" | "always"; throws std::invalid_argument naming `what` (the option or
+// argument it came from: "--refine" on the command line), the value and the choices.
+CacheRefine parse_cache_refine(const std::string& name, const std::string& what = "refine");
 
 // One fast lookup: natural parameters, occlusion and flags.
 struct CacheSample {
@@ -143,8 +146,9 @@ public:
     // CIEDE2000 hardly tells it from black: its start is the solution at the nearest lattice
     // point (lattice coordinates clamped to the box, trilinear there), and its projection is
     // the fit from that start (the nearest model colour in CIELAB, refine.h's closure stage)
-    // or the start itself when its CIEDE2000 residual is lower; `never` takes the start. One fit instead of the FLANN path's two (a capture's background:
-    // 4 M pixels, 170 k distinct colours). An invalid colour falls back to inverse.invert
+    // or the start itself when its CIEDE2000 residual is lower; `never` takes the start. One
+    // fit instead of the FLANN path's two (a capture's background: 4 M pixels, 170 k distinct
+    // colours). An invalid colour falls back to inverse.invert
     // (FLANN) when `fallback`, else gives the prior centre, o = 1, residual kInvalidResidual,
     // in_gamut 0. `inverse` must be on the cache's table.
     // With refinement, a fit that ends above kRefineAboveDe00 is retried from the nearest solved

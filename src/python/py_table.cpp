@@ -5,13 +5,6 @@
 
 namespace skinspace::python {
 
-CacheRefine parse_refine(const std::string& s) {
-    if (s == "never") return CacheRefine::never;
-    if (s == "untrusted") return CacheRefine::untrusted;
-    if (s == "always") return CacheRefine::always;
-    throw std::invalid_argument("refine '" + s + "' is not one of: never, untrusted, always");
-}
-
 // Occlusion: None (1 everywhere), a scalar, or N values in [0, 1].
 std::vector<double> occlusion_of(const py::object& occlusion, size_t n) {
     std::vector<double> o(n, 1.0);
@@ -83,7 +76,7 @@ InverterSetup Table::setup(const std::string& method, const std::string& refine,
                            const py::object& mlp) const {
     InverterSetup setup;
     setup.method = parse_inverse_method(method);
-    setup.refine = parse_refine(refine);
+    setup.refine = parse_cache_refine(refine);
     if (unoccluded_prior) {
         if (!(*unoccluded_prior >= 0 && *unoccluded_prior < 1))
             throw std::invalid_argument("unoccluded_prior = " + std::to_string(*unoccluded_prior) +

@@ -17,7 +17,6 @@
 
 namespace skinspace::python {
 
-CacheRefine parse_refine(const std::string& s);
 std::vector<double> occlusion_of(const py::object& occlusion, size_t n);
 std::vector<SkinParams> params_of(const FloatArray& p);
 

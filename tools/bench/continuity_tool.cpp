@@ -147,9 +147,7 @@ int main(int argc, char** argv) try {
 
     InverterSetup setup;
     setup.table_path = path;
-    if (refine == "never") setup.refine = CacheRefine::never;
-    else if (refine == "always") setup.refine = CacheRefine::always;
-    else if (refine != "untrusted") throw std::invalid_argument("--refine " + refine + " is not one of: never, untrusted, always");
+    setup.refine = parse_cache_refine(refine, "--refine");
     if (std::isfinite(fallback_de)) setup.inverse.fallback_de00 = fallback_de;
     if (std::isfinite(closure_scale)) setup.inverse.prior.closure_prior_scale = closure_scale;
     tables.inverse = std::make_shared<const InverseMap>(tables.forward, setup.inverse);

@@ -33,13 +33,6 @@ namespace skinspace::cli {
 
 namespace {
 
-CacheRefine parse_refine(const std::string& s) {
-    if (s == "never") return CacheRefine::never;
-    if (s == "always") return CacheRefine::always;
-    if (s == "untrusted") return CacheRefine::untrusted;
-    throw UsageError("--refine '" + s + "' is not one of: never, untrusted, always");
-}
-
 void print_invert_summary(const TextureInvertSummary& s, const std::string& method, const std::string& tile) {
     std::fprintf(stderr,
                  "skinspace: %s%sinverted %llu of %llu pixels (%d x %d, %s -> working linear Rec.709, method %s): "
@@ -184,7 +177,7 @@ void add_invert_command(CLI::App& app) {
             throw UsageError("--mlp applies to --method mlp only (give --method mlp, or drop --mlp)");
         setup.table_path = o->table;
         setup.mlp_path = o->mlp;
-        setup.refine = parse_refine(o->refine);
+        setup.refine = usage_checked([&] { return parse_cache_refine(o->refine, "--refine"); });
         if (!(o->unoccluded >= 0 && o->unoccluded < 1))  // CLI::Range lets NaN through
             throw UsageError("--unoccluded-prior " + std::to_string(o->unoccluded) + " is outside [0, 1) (default 0.5)");
         if (o->refine != "untrusted" && method != InverseMethod::cache && method != InverseMethod::mlp)
