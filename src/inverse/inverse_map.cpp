@@ -240,6 +240,12 @@ InverseResult InverseMap::invert_from(const Eigen::Vector3d& rgb, const FitVecto
     return finish(rgb, lab, fit, true);
 }
 
+InverseResult InverseMap::invert_near(const Eigen::Vector3d& rgb, const FitVector& x0, double near_weight) const {
+    Eigen::Vector3d lab = xyz_to_lab(linear_srgb_to_xyz(rgb), m_forward->white_xyz());
+    FitResult fit = nearest_fit(*m_forward, lab, x0, prior_for(rgb), near_weight, m_options.max_iterations);
+    return finish(rgb, lab, fit, true);
+}
+
 void InverseMap::add_uncertainty(const Eigen::Vector3d& xyz_target, const Eigen::Vector3d& lab_target,
                                  const size_t* idx, size_t k, InverseResult& r) const {
     const SkinTable& t = m_forward->table();

@@ -212,6 +212,22 @@ double box_prior_cost(const Box& b, const FitVector& x) {
     }
     return c;
 }
+
+// FitResult::cost of a fit under `prior` (b = make_box(prior)): closure first, then the prior.
+double closure_first_cost(const Box& b, const FitPrior& prior, const Eigen::Vector3d& target, const FitResult& res) {
+    const double scale = prior.closure_prior_scale > 0 && prior.closure_prior_scale <= 1 ? prior.closure_prior_scale : 1.0;
+    const double d2 = (res.lab - target).squaredNorm();
+    const double tol2 = scale < 1 ? prior.closure_de76 * prior.closure_de76 : 0.0;
+    return std::max(d2 - tol2, 0.0) / scale + box_prior_cost(b, res.x);
+}
+
+// x0 clamped into the box, a non-finite coordinate replaced by the prior centre.
+FitVector start_in_box(const Box& b, const FitVector& x0) {
+    FitVector x = x0.cwiseMax(b.lo).cwiseMin(b.hi);
+    for (int d = 0; d < kFitDims; ++d)
+        if (!std::isfinite(x[d])) x[d] = b.center[d];
+    return x;
+}
 }  // namespace
 
 double prior_cost(const ForwardMap& f, const FitPrior& prior, const FitVector& x) {
@@ -222,9 +238,7 @@ FitResult refine_fit(const ForwardMap& f, const Eigen::Vector3d& target, const F
                      const FitPrior& prior, int max_iterations) {
     Box b = make_box(f, prior);
     FitResult res;
-    res.x = x0.cwiseMax(b.lo).cwiseMin(b.hi);
-    for (int d = 0; d < kFitDims; ++d)
-        if (!std::isfinite(res.x[d])) res.x[d] = b.center[d];
+    res.x = start_in_box(b, x0);
     if (prior.staged) {
         // Each stage gets the full budget: the first is cheap to converge (3 unknowns).
         lm(f, b, target, kStageOne, max_iterations, res);
@@ -255,9 +269,23 @@ FitResult refine_fit(const ForwardMap& f, const Eigen::Vector3d& target, const F
     // among fits that close, the prior alone chooses (not noise-level differences in closure,
     // which would make the RGB cache's continuation hop between solution families).
     // Callers compare fits of one colour by it.
-    const double d2 = (res.lab - target).squaredNorm();
-    const double tol2 = scale < 1 ? prior.closure_de76 * prior.closure_de76 : 0.0;
-    res.cost = std::max(d2 - tol2, 0.0) / scale + box_prior_cost(b, res.x);
+    res.cost = closure_first_cost(b, prior, target, res);
+    return res;
+}
+
+FitResult nearest_fit(const ForwardMap& f, const Eigen::Vector3d& target, const FitVector& x0,
+                      const FitPrior& prior, double weight, int max_iterations) {
+    const Box prior_box = make_box(f, prior);
+    Box b = prior_box;
+    FitResult res;
+    res.x = start_in_box(b, x0);
+    b.center = res.x;
+    b.sqrt_w.setConstant(std::sqrt(std::max(weight, 0.0)));
+    b.sqrt_w_out.setZero();
+    // The closure stage's convergence test and budget (a tighter test, 1e-6 or 1e-10, changes
+    // neither the continuity nor the closure of continuity_tool's pairs).
+    lm(f, b, target, kAll, kClosureIterationFactor * max_iterations, res, kClosureGainTol, 0.0);
+    res.cost = closure_first_cost(prior_box, prior, target, res);
     return res;
 }
 

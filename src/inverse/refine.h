@@ -101,4 +101,19 @@ double prior_cost(const ForwardMap& forward, const FitPrior& prior, const FitVec
 FitResult refine_fit(const ForwardMap& forward, const Eigen::Vector3d& lab_target, const FitVector& x0,
                      const FitPrior& prior, int max_iterations = 30);
 
+// The exact solution nearest a start (the RGB cache's refit, issue 13 continuity): minimises
+//     |Lab(o * XYZ(u)) - Lab_target|^2 + weight * sum_d ((x_d - x0_d) / span_d)^2
+// over the same box, unstaged, with no prior centre and no typical-skin wall: a Tikhonov term
+// around x0 instead of the prior. Where x0 is a continuous function of the colour (the cache's
+// trilinear lookup) so is this fit, wherever the colour term is locally convex around the
+// family: it moves x0 onto the family by the shortest (span-scaled) step, where the prior fit
+// picks the family's most probable member, which can jump between neighbouring colours (two
+// members of near-equal cost). weight: dE^2 per span^2 (per unit ln o); at colour slopes of
+// >= 5 dE per span (near black) a step of 0.2 span leaves a colour error of ~weight * 0.04 dE.
+// Out of gamut: the nearest colour the model makes in CIELAB (dE76), the weight breaking ties
+// towards x0. `prior` gives the box (min_occlusion, fit_occlusion) and the reported cost
+// (FitResult::cost, as refine_fit's, so the two compare).
+FitResult nearest_fit(const ForwardMap& forward, const Eigen::Vector3d& lab_target, const FitVector& x0,
+                      const FitPrior& prior, double weight, int max_iterations = 30);
+
 }  // namespace skinspace

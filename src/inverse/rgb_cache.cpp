@@ -225,7 +225,7 @@ InverseResult RgbCache::invert(const InverseMap& inverse, const Eigen::Vector3d&
         r = inverse.invert_from(rgb, x0);
         if (InverseResult a = as_is(); a.residual_de00 < r.residual_de00) r = a;
     } else if (refine) {
-        r = inverse.invert_from(rgb, x0);
+        r = inverse.invert_near(rgb, x0, kNearWeight);
         // The interpolated start can sit between two solution basins (see the header) and the
         // fit then stalls on a poor match; retry from the nearest solved corner, then by the
         // full FLANN path, keeping the best match. Only the few colours above kRefineAboveDe00 pay.
@@ -243,7 +243,7 @@ InverseResult RgbCache::invert(const InverseMap& inverse, const Eigen::Vector3d&
             const float* xc = &m_x[base * Slot::stride + m_corner[best]];
             FitVector x1;
             for (int k = 0; k < kFitDims; ++k) x1[k] = double(xc[k]);
-            InverseResult r1 = inverse.invert_from(rgb, x1);
+            InverseResult r1 = inverse.invert_near(rgb, x1, kNearWeight);
             if (r1.residual_de00 < r.residual_de00) r = r1;
         }
         if (r.residual_de00 > kRefineAboveDe00 && fallback && !off_gamut) {

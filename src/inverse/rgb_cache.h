@@ -29,10 +29,15 @@
 // Lookup. The 8 corners of the cell holding the colour are interpolated in (u, ln o). Corners
 // that are unsolved are dropped and the weights renormalised (the result is then flagged
 // `edge`); a colour outside the lattice, non-finite, with a channel <= 0 (or < 1e-30, > 1e30),
-// or in a cell with no solved corner is a miss. Refinement (CacheRefine) runs the
-// Levenberg-Marquardt fit from the interpolated start (InverseMap::invert_from): never, only in
-// untrusted cells (the CLI's default), or always. Measured closure of each mode: the issue 4
-// closing note, tools/bench/cache_closure_tool, tests/inverse/rgb_cache_test.cpp.
+// or in a cell with no solved corner is a miss. Refinement (CacheRefine) moves the interpolated
+// solution onto the exact family by the shortest step (InverseMap::invert_near, refine.h
+// nearest_fit; Tikhonov weight kNearWeight around the lookup): never, only in untrusted cells
+// (the CLI's default), or always. The lookup is continuous in the colour and so is that step;
+// the prior's own fit (invert_from) would pick the family's most probable member afresh, which
+// jumps between neighbouring colours (continuity_tool, full ranges p99 17.4 % -> 3.5 % of an
+// axis span). The lattice points themselves are the prior's fits. Measured closure of each
+// mode: the issue 4 closing note, tools/bench/cache_closure_tool, continuity_tool,
+// tests/inverse/rgb_cache_test.cpp.
 //
 // File (`<table>.cache` by default, cache_path_for()): little-endian binary, magic "SKRGBCCH",
 // format version, sizes of the stored types, the lattice, the identity of the table it was
@@ -67,6 +72,14 @@ constexpr int kRgbCacheFormatVersion = 2;  // 2: records the inverse identity
 // the full FLANN path: a third of the issue 4 p99 target, well above the median fit residual
 // (~0.003 on the test table). The one owner of the threshold.
 constexpr double kRefineAboveDe00 = 0.1;
+// Tikhonov weight of the refit of a lookup (refine.h nearest_fit), dE^2 per span^2 (the
+// prior's per-axis weight, centred on the lookup instead of the typical skin): the refit moves
+// the interpolated solution onto the exact family by a short step, so it stays nearly as
+// continuous as the lookup (issue 13). Chosen on continuity_tool --seed-offset 1000 (tuning
+// colours, not the reported ones), full ranges p99 of the largest axis change: 0.03 -> 5.2 %,
+// 0.1 -> 3.7, 0.3 -> 3.5, 1 -> 3.2, with closure p99 0.093 up to 0.096 at 1 (refits then end
+// above kRefineAboveDe00 more often and take the retries, which jump).
+constexpr double kNearWeight = 0.3;
 
 // "<table_path>.cache"
 std::string cache_path_for(const std::string& table_path);
@@ -139,7 +152,7 @@ public:
     // hit (as lookup_uncertainty; NaN on a miss).
     void lookup_batch(const float* rgb, size_t n, CacheSample* out, float* uncertainty = nullptr) const;
 
-    // A full InverseResult: interpolated start, optional refinement (inverse.invert_from),
+    // A full InverseResult: interpolated start, optional refinement (inverse.invert_near),
     // true residual through the forward map, uncertainties interpolated from the lattice.
     // A valid colour (finite, every channel > 0) outside the lattice is off the gamut (the
     // lattice holds every colour the model makes, padded), or darker than o_min times it, where
@@ -152,7 +165,8 @@ public:
     // (FLANN) when `fallback`, else gives the prior centre, o = 1, residual kInvalidResidual,
     // in_gamut 0. `inverse` must be on the cache's table.
     // With refinement, a fit that ends above kRefineAboveDe00 is retried from the nearest solved
-    // corner's solution and then (with `fallback`) by inverse.invert; the best match is kept.
+    // corner's solution (invert_near from there) and then (with `fallback`) by inverse.invert;
+    // the best match is kept.
     // Not where every corner's fit is out of gamut: the colour is off the gamut and the fit from
     // the interpolated start is its projection.
     InverseResult invert(const InverseMap& inverse, const Eigen::Vector3d& rgb, CacheRefine refine,
