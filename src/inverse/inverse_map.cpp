@@ -242,7 +242,9 @@ InverseResult InverseMap::invert_from(const Eigen::Vector3d& rgb, const FitVecto
 
 InverseResult InverseMap::invert_near(const Eigen::Vector3d& rgb, const FitVector& x0, double near_weight) const {
     Eigen::Vector3d lab = xyz_to_lab(linear_srgb_to_xyz(rgb), m_forward->white_xyz());
-    FitResult fit = nearest_fit(*m_forward, lab, x0, prior_for(rgb), near_weight, m_options.max_iterations);
+    // options().prior, not prior_for(rgb): the fit takes only the box from it (min_occlusion,
+    // fit_occlusion; the same in both), so no posterior lookup per refit.
+    FitResult fit = nearest_fit(*m_forward, lab, x0, m_options.prior, near_weight, m_options.max_iterations);
     return finish(rgb, lab, fit, true);
 }
 

@@ -104,7 +104,7 @@ void measure(const Inverter& inv, const char* set_name, const std::vector<float>
     span[kParamCount] = 1.0;
     std::array<std::vector<double>, kFitDims> change;
     std::vector<std::pair<double, size_t>> worst;
-    std::vector<double> floor;  // per entry of worst
+    std::vector<double> floor_pct;  // the family's floor, per entry of worst
     const ForwardMap& f = inv.forward();
     size_t skipped = 0;
     for (size_t i = 0; i < n; ++i) {
@@ -122,7 +122,7 @@ void measure(const Inverter& inv, const char* set_name, const std::vector<float>
         worst.push_back({m, i});
         const Eigen::Vector3d lab_a = xyz_to_lab(linear_srgb_to_xyz(Eigen::Vector3d(a[3 * i], a[3 * i + 1], a[3 * i + 2])), f.white_xyz());
         const Eigen::Vector3d lab_b = xyz_to_lab(linear_srgb_to_xyz(Eigen::Vector3d(b[3 * i], b[3 * i + 1], b[3 * i + 2])), f.white_xyz());
-        floor.push_back(family_floor(f, pa, span, lab_b - lab_a));
+        floor_pct.push_back(family_floor(f, pa, span, lab_b - lab_a));
     }
     std::vector<double> maxc, residual;
     for (const auto& w : worst) maxc.push_back(w.first);
@@ -136,15 +136,15 @@ void measure(const Inverter& inv, const char* set_name, const std::vector<float>
                 quantile(maxc, 1.0));
     // Where the family allows: the pairs whose floor is within the target.
     constexpr double kTargetP99Percent = 3.0;
-    std::vector<double> allowed, floors = floor;
+    std::vector<double> allowed;
     size_t above_floor = 0;
     for (size_t w = 0; w < worst.size(); ++w) {
-        if (floor[w] <= kTargetP99Percent) allowed.push_back(worst[w].first);
-        if (worst[w].first > 2 * floor[w] + 0.5) ++above_floor;
+        if (floor_pct[w] <= kTargetP99Percent) allowed.push_back(worst[w].first);
+        if (worst[w].first > 2 * floor_pct[w] + 0.5) ++above_floor;
     }
     std::printf("    family floor (least max change of an exact inverse, first order): median / p99 %.4f / %.3f; "
                 "%zu pairs above %.0f %%\n",
-                quantile(floors, 0.5), quantile(floors, 0.99), worst.size() - allowed.size(), kTargetP99Percent);
+                quantile(floor_pct, 0.5), quantile(floor_pct, 0.99), worst.size() - allowed.size(), kTargetP99Percent);
     std::printf("    max over axes where the floor <= %.0f %% (%zu pairs): median / p99 %.4f / %.3f   max %.3f; "
                 "%zu pairs above 2 x floor + 0.5 %%\n",
                 kTargetP99Percent, allowed.size(), quantile(allowed, 0.5), quantile(allowed, 0.99), quantile(allowed, 1.0),
@@ -158,7 +158,7 @@ void measure(const Inverter& inv, const char* set_name, const std::vector<float>
         const size_t i = worst[order[w]].second;
         auto pa = as_array(ra[i]), pb = as_array(rb[i]);
         std::printf("    worst %zu: %.2f %% (floor %.2f) at rgb (%.5g, %.5g, %.5g): (", w + 1, worst[order[w]].first,
-                    floor[order[w]], a[3 * i], a[3 * i + 1], a[3 * i + 2]);
+                    floor_pct[order[w]], a[3 * i], a[3 * i + 1], a[3 * i + 2]);
         for (int d = 0; d < kFitDims; ++d) std::printf("%s%.4g", d ? ", " : "", pa[d]);
         std::printf(") res %.3f -> (", ra[i].residual_de00);
         for (int d = 0; d < kFitDims; ++d) std::printf("%s%.4g", d ? ", " : "", pb[d]);
