@@ -16,6 +16,12 @@
 // no colour inside the lattice needs a fit from scratch. Each kNN start picks its basin of the
 // fit on its own, so `continuation_passes` passes then re-fit every point from its own and its
 // 6 neighbours' solutions and keep the lowest cost (Jacobi, independent of the thread count).
+// Those are the prior's choices, point by point; where a cell's corners hold different members
+// of the colour's family of exact solutions, `consistency_passes` passes move its corners to
+// the exact solution nearest the midpoint of the point's own fit and its neighbours' mean
+// (kConsistencyPull; nearest_fit, kConsistencyWeight), keeping each move only if it matches
+// the colour within kConsistencySlackDe00 of the point's own fit (Jacobi too); corners of
+// trusted cells only stay as they are. continuity_tool, full ranges p99 3.52 -> 3.03 %.
 // Per point: the warped parameters u (grid.h), ln o, a valid flag, the fit's residual dE00 and
 // the six InverseResult uncertainties (float).
 //
@@ -65,7 +71,9 @@ namespace skinspace {
 
 class BinaryReader;  // core/binary_io.h
 
-constexpr int kRgbCacheFormatVersion = 2;  // 2: records the inverse identity
+// 2: records the inverse identity; 3: lattices with the consistency passes (same layout: a
+// version-2 file is refused, so that a cache built before them is rebuilt, not kept).
+constexpr int kRgbCacheFormatVersion = 3;
 
 // Above this residual (dE00) a lookup in an untrusted cell is refined by the fit (the batch
 // path, cache_batch.h), and a refined fit is retried from the nearest solved corner and then by
@@ -80,6 +88,18 @@ constexpr double kRefineAboveDe00 = 0.1;
 // 0.1 -> 3.7, 0.3 -> 3.5, 1 -> 3.2, with closure p99 0.093 up to 0.096 at 1 (refits then end
 // above kRefineAboveDe00 more often and take the retries, which jump).
 constexpr double kNearWeight = 0.3;
+// Consistency passes (RgbCache::consistency): the start of a free point's refit is
+// (1 - pull) x its own prior fit + pull x the mean of its neighbours (0.5: equal weight, the
+// stated rule; continuity_tool --seed-offset 1000, full ranges p99: pull 0 -> 3.51 %, 0.5 ->
+// 2.78, 0.65 -> 2.66, 0.8 -> 2.43, 1 -> 1.30, while the measured skin read through the cache
+// drifts from the prior's choice: Vrhel dE00 under A 0.329 -> 0.386, 0.413, 0.471, 0.633).
+constexpr double kConsistencyPull = 0.5;
+// Tikhonov weight of that refit (nearest_fit, dE^2 per span^2): lower than kNearWeight, so the
+// lattice points close (tuning seeds, un-anchored pull 1: 0.3 and 10 passes p99 3.45 %, 0.03 and
+// 5 passes 1.94 %).
+constexpr double kConsistencyWeight = 0.03;
+// A move is kept if its fit's residual is within this of the point's prior fit (dE00).
+constexpr double kConsistencySlackDe00 = 0.01;
 
 // "<table_path>.cache"
 std::string cache_path_for(const std::string& table_path);
@@ -88,6 +108,7 @@ struct RgbCacheOptions {
     int resolution = 64;           // lattice points per axis, 4..512
     double min_occlusion = 0.2;    // the lattice reaches down to w_min + ln(min_occlusion)
     int continuation_passes = 2;   // re-fits of each point from its neighbours' solutions
+    int consistency_passes = 10;   // moves of untrusted cells' corners towards their neighbours (header)
     bool progress = false;         // progress lines on stderr
 };
 
@@ -203,6 +224,7 @@ private:
     Eigen::Vector3d point_rgb(size_t point) const;
     void continuation(const InverseMap& inverse, const std::vector<size_t>& todo, const RgbCacheOptions& opt);
     void check_cells(const InverseMap& inverse, const RgbCacheOptions& opt);
+    void consistency(const InverseMap& inverse, const std::vector<size_t>& todo, const RgbCacheOptions& opt);
 
     int m_n = 0;
     double m_min[3] = {0, 0, 0}, m_step[3] = {1, 1, 1};

@@ -1,5 +1,5 @@
 // RgbCache::build: the gate (which lattice points are near the table's gamut), the solve by the
-// table inverse, the continuation passes and the cell check.
+// table inverse, the continuation passes, the consistency passes and the cell check.
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -175,6 +175,7 @@ RgbCache RgbCache::build(const InverseMap& inverse, const RgbCacheOptions& opt) 
             std::fprintf(stderr, "build-cache: %zu / %zu points\n", k, todo.size());
     }
     c.continuation(inverse, todo, opt);
+    c.consistency(inverse, todo, opt);
     c.check_cells(inverse, opt);
     return c;
 }
@@ -237,6 +238,75 @@ void RgbCache::continuation(const InverseMap& inverse, const std::vector<size_t>
             std::fprintf(stderr, "build-cache: continuation pass %d: %zu points moved to a lower-cost basin\n",
                          pass + 1, changed.load());
         if (changed == 0) break;
+    }
+}
+
+void RgbCache::consistency(const InverseMap& inverse, const std::vector<size_t>& todo, const RgbCacheOptions& opt) {
+    // Where a cell fails the check, its corners hold different members of the colour's family
+    // of exact solutions (each the prior's own choice), and a lookup there interpolates between
+    // them: a poor colour, a refit from far off the family, and parameters that jump between
+    // neighbouring colours (continuity_tool; issue 13). Each pass moves every corner of such a
+    // cell to the exact solution nearest the midpoint of its own prior fit and the mean of its
+    // 6 neighbours' current solutions (nearest_fit): a screened smoothing on the family. The
+    // anchor keeps the prior's choice where the neighbours agree with it (there the midpoint is
+    // the point itself) and bounds the drift elsewhere. A move is kept only if it matches the
+    // colour within kConsistencySlackDe00 of the point's prior fit. Corners of trusted cells
+    // only are left as they are. Jacobi: each pass reads the previous one only, so the result
+    // does not depend on the thread count.
+    if (opt.consistency_passes <= 0) return;
+    const ForwardMap& forward = inverse.forward();
+    const InverseOptions& io = inverse.options();
+    const long n = m_n, n2 = n * n;
+    const long step[6] = {-n2, n2, -n, n, -1, 1};
+    check_cells(inverse, opt);
+    std::vector<char> free_point(points(), 0);
+    for (long iw = 0; iw < n - 1; ++iw)
+        for (long ic1 = 0; ic1 < n - 1; ++ic1)
+            for (long ic2 = 0; ic2 < n - 1; ++ic2) {
+                const size_t base = size_t(iw * n2 + ic1 * n + ic2);
+                if (m_x[base * Slot::stride + Slot::trusted] > 0) continue;
+                for (int c = 0; c < 8; ++c) free_point[base + m_corner[c] / Slot::stride] = 1;
+            }
+    for (size_t p = 0; p < points(); ++p) m_x[p * Slot::stride + Slot::trusted] = 0;  // check_cells() again below
+    if (opt.progress)
+        std::fprintf(stderr, "build-cache: consistency: %zu points are corners of untrusted cells\n",
+                     size_t(std::count(free_point.begin(), free_point.end(), 1)));
+    const std::vector<float> own = m_x, own_aux = m_aux;  // the prior's fits (after the continuation)
+    for (int pass = 0; pass < opt.consistency_passes; ++pass) {
+        const std::vector<float> prev = m_x;
+        std::atomic<size_t> moved{0};
+#pragma omp parallel for schedule(dynamic, 64)
+        for (long i = 0; i < long(todo.size()); ++i) {
+            const long p = long(todo[size_t(i)]);
+            if (!free_point[size_t(p)] || prev[size_t(p) * Slot::stride + Slot::valid] <= 0) continue;
+            const long idx[3] = {p / n2, (p / n) % n, p % n};
+            FitVector mean = FitVector::Zero();
+            int count = 0;
+            for (int j = 0; j < 6; ++j) {
+                const long t = idx[j / 2] + (j % 2 ? 1 : -1);
+                if (t < 0 || t >= n) continue;
+                const float* xq = &prev[size_t(p + step[j]) * Slot::stride];
+                if (xq[Slot::valid] <= 0) continue;
+                for (int k = 0; k < kFitDims; ++k) mean[k] += double(xq[k]);
+                ++count;
+            }
+            if (count == 0) continue;
+            const float* xo = &own[size_t(p) * Slot::stride];
+            FitVector x0;
+            for (int k = 0; k < kFitDims; ++k)
+                x0[k] = (1 - kConsistencyPull) * double(xo[k]) + kConsistencyPull * mean[k] / count;
+            const Eigen::Vector3d lab = xyz_to_lab(linear_srgb_to_xyz(point_rgb(size_t(p))), forward.white_xyz());
+            const FitResult f = nearest_fit(forward, lab, x0, io.prior, kConsistencyWeight, io.max_iterations);
+            const double residual = ciede2000(f.lab, lab);
+            if (!(residual <= double(own_aux[size_t(p) * AuxSlot::stride + AuxSlot::residual]) + kConsistencySlackDe00))
+                continue;
+            float* x = &m_x[size_t(p) * Slot::stride];
+            for (int k = 0; k < kFitDims; ++k) x[k] = float(f.x[k]);
+            m_aux[size_t(p) * AuxSlot::stride + AuxSlot::residual] = float(residual);
+            ++moved;
+        }
+        if (opt.progress)
+            std::fprintf(stderr, "build-cache: consistency pass %d: %zu points moved\n", pass + 1, moved.load());
     }
 }
 

@@ -65,7 +65,7 @@ void for_each_node_block(const SkinTable& table, size_t block_nodes,
     }
 }
 
-RecoveredSet recover_spectra(const InverseMap& inverse, const MeasuredSpectra& measured) {
+RecoveredSet recover_spectra(const InverseMap& inverse, const MeasuredSpectra& measured, const RgbCache* cache) {
     const ColorMatcher d65(measured.wavelength_nm, "D65", "2");
     RecoveredSet r;
     r.xyz_d65 = d65.xyz(measured.rows());
@@ -76,7 +76,8 @@ RecoveredSet recover_spectra(const InverseMap& inverse, const MeasuredSpectra& m
         for (int k = 0; k < 3; ++k) rgb[3 * s + size_t(k)] = float(c[k]);
     }
     r.inverse.resize(n);
-    inverse.invert_batch(rgb.data(), n, r.inverse.data());
+    if (cache) cache->invert_batch(inverse, rgb.data(), n, r.inverse.data(), CacheRefine::untrusted);
+    else inverse.invert_batch(rgb.data(), n, r.inverse.data());
     const ForwardMap& fwd = inverse.forward();
     const size_t w = fwd.table().wavelengths();
     r.spectra.resize(Eigen::Index(n), Eigen::Index(w));

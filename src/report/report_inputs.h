@@ -28,6 +28,7 @@
 #include "color/spectra_csv.h"
 #include "forward/forward_map.h"
 #include "inverse/inverse_map.h"
+#include "inverse/rgb_cache.h"
 
 namespace skinspace {
 
@@ -63,7 +64,11 @@ struct RecoveredSet {
     Eigen::MatrixXd spectra;                   // n x W (table grid): o * R(p)
 };
 
-RecoveredSet recover_spectra(const InverseMap& inverse, const MeasuredSpectra& measured);
+// RGB (D65 XYZ of each spectrum -> linear sRGB) -> inverse -> o * R(p). With `cache`, the
+// inverse is the RGB cache's path with its default refinement (RgbCache::invert, untrusted:
+// what `invert --method cache` and a texture get), else `inverse` itself (the fit).
+RecoveredSet recover_spectra(const InverseMap& inverse, const MeasuredSpectra& measured,
+                             const RgbCache* cache = nullptr);
 
 // Summary of a distribution for the JSON (and the box plots, which draw these numbers rather
 // than computing their own): {min, p5, q25, median, q75, p95, max, n} by quantile()

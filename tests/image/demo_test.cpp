@@ -28,6 +28,12 @@ TEST(Demo, RecoversEveryMapWithinBoundsOnTheDefaultTable) {
     RgbCacheOptions co;
     co.resolution = 32;
     co.continuation_passes = 0;
+    // Nor its consistency passes: at 32^3 they move the corners of more, larger untrusted cells
+    // off the prior's choice, which this face is drawn from (oxygenation median |err| 0.019 ->
+    // 0.058). At the CLI's 64^3 the shipped cache with them recovers this face about as well
+    // (`skinspace demo`, 1024 px: oxygenation 0.027 -> 0.023, occlusion 0.021 -> 0.018, blood
+    // 0.00037 -> 0.00046, closure median 0.0215 -> 0.0205).
+    co.consistency_passes = 0;
     const auto cache = std::make_shared<const RgbCache>(RgbCache::build(*inverse, co));
     DemoOptions o;
     o.width = o.height = 256;

@@ -9,8 +9,11 @@
 #include <fstream>
 #include <random>
 
+#include <omp.h>
+
 #include "color/ciede2000.h"
 #include "color/cielab.h"
+#include "color/srgb.h"
 #include "core/checksum.h"
 #include "inverse/cache_fixture.h"
 
@@ -44,6 +47,88 @@ std::vector<double> closure(CacheRefine refine, int tones, uint64_t seed, bool f
         de.push_back(d);
     }
     return de;
+}
+
+// The lattice points of a cache as linear sRGB, but its outer faces (there a float lookup can
+// round outside the lattice).
+std::vector<Eigen::Vector3d> inner_lattice_points(const RgbCache& c) {
+    std::vector<Eigen::Vector3d> out;
+    const int n = c.resolution();
+    for (int iw = 1; iw + 1 < n; ++iw)
+        for (int i1 = 1; i1 + 1 < n; ++i1)
+            for (int i2 = 1; i2 + 1 < n; ++i2) {
+                const double w = c.lattice_min(0) + iw * c.lattice_step(0), c1 = c.lattice_min(1) + i1 * c.lattice_step(1),
+                             c2 = c.lattice_min(2) + i2 * c.lattice_step(2), lg = w - (c1 - c2) / 3.0;
+                out.push_back({std::exp(lg + c1), std::exp(lg), std::exp(lg - c2)});
+            }
+    return out;
+}
+
+// Issue 13: the consistency passes move the corners of untrusted cells towards their
+// neighbours on the family of exact solutions. Checked independently of the build's own
+// bookkeeping: each lattice point's stored solution, read back by a lookup at the point and
+// coloured by the forward map, matches the point's colour within kConsistencySlackDe00 of the
+// same point without the passes (plus the float storage of the lattice, kFloatDe00); the share
+// of cells trusted without refinement (read at the cells' centres) does not fall; and the
+// build is the same on 1 and 2 threads (bytes of the saved file).
+TEST(RgbCache, ConsistencyPassesKeepClosureAndTrustMoreCells) {
+    constexpr double kFloatDe00 = 2e-3;  // u, ln o stored as float (~1e-7 relative) through the forward map's slopes
+    RgbCacheOptions o;
+    o.resolution = 16;
+    o.continuation_passes = 1;
+    o.consistency_passes = 0;
+    const RgbCache plain = RgbCache::build(inverse(), o);
+    o.consistency_passes = 4;
+    const RgbCache consistent = RgbCache::build(inverse(), o);
+    const ForwardMap& f = inverse().forward();
+    auto residual = [&](const RgbCache& c, const Eigen::Vector3d& rgb) {
+        const float q[3] = {float(rgb[0]), float(rgb[1]), float(rgb[2])};
+        FitVector x;
+        EXPECT_TRUE(c.lookup(q, x));
+        WarpedParams u;
+        for (int d = 0; d < kParamCount; ++d) u[d] = x[d];
+        const Eigen::Vector3d target = xyz_to_lab(linear_srgb_to_xyz(rgb), f.white_xyz());
+        return ciede2000(xyz_to_lab(std::exp(x[kParamCount]) * f.xyz_warped(u), f.white_xyz()), target);
+    };
+    size_t moved = 0, points = 0;
+    for (const Eigen::Vector3d& rgb : inner_lattice_points(plain)) {
+        const double a = residual(plain, rgb), b = residual(consistent, rgb);
+        EXPECT_LE(b, a + kConsistencySlackDe00 + kFloatDe00) << "rgb " << rgb.transpose();
+        moved += std::fabs(a - b) > 1e-6;
+        ++points;
+    }
+    EXPECT_GT(moved, points / 100) << "the passes moved almost nothing: the check above is vacuous";
+    auto trusted_cells = [](const RgbCache& c) {
+        std::vector<float> centres;
+        const int n = c.resolution();
+        for (int iw = 0; iw + 1 < n; ++iw)
+            for (int i1 = 0; i1 + 1 < n; ++i1)
+                for (int i2 = 0; i2 + 1 < n; ++i2) {
+                    const double w = c.lattice_min(0) + (iw + 0.5) * c.lattice_step(0),
+                                 c1 = c.lattice_min(1) + (i1 + 0.5) * c.lattice_step(1),
+                                 c2 = c.lattice_min(2) + (i2 + 0.5) * c.lattice_step(2), lg = w - (c1 - c2) / 3.0;
+                    centres.insert(centres.end(), {float(std::exp(lg + c1)), float(std::exp(lg)), float(std::exp(lg - c2))});
+                }
+        std::vector<CacheSample> s(centres.size() / 3);
+        c.lookup_batch(centres.data(), s.size(), s.data());
+        return std::count_if(s.begin(), s.end(), [](const CacheSample& x) { return (x.flags & kCacheTrusted) != 0; });
+    };
+    EXPECT_GE(trusted_cells(consistent), trusted_cells(plain));
+
+    const std::string dir = ::testing::TempDir();
+    const std::string p1 = dir + "/consistency_1.cache", p2 = dir + "/consistency_2.cache";
+    const int threads = omp_get_max_threads();
+    omp_set_num_threads(1);
+    RgbCache::build(inverse(), o).save(p1);
+    omp_set_num_threads(2);
+    RgbCache::build(inverse(), o).save(p2);
+    omp_set_num_threads(threads);
+    std::ifstream a(p1, std::ios::binary), b(p2, std::ios::binary);
+    const std::string ba((std::istreambuf_iterator<char>(a)), {}), bb((std::istreambuf_iterator<char>(b)), {});
+    EXPECT_FALSE(ba.empty());
+    EXPECT_TRUE(ba == bb) << "the build depends on the thread count";
+    std::filesystem::remove(p1);
+    std::filesystem::remove(p2);
 }
 
 // Issue 13: every lattice point is solved (off the gamut with its projection), so no colour

@@ -4,13 +4,14 @@
 //
 // usage: measured_fidelity_tool [--table T=lut/default.h5] [--data DIR=../shared/data/measured]
 //                               [--sets a.csv,b.csv,...] [--prior table|typical]
-//                               [--cv-tables t0.h5,t1.h5,...]
+//                               [--cv-tables t0.h5,t1.h5,...] [--cache FILE]
 //
 // --prior: the inverse's prior (inverse_map.h): the table's skin prior (default) or MODEL.md's
 // typical box. --cv-tables: K tables baked from `calibrate --fold-models` (fold f's constants and
 // skin prior fitted without the first set's spectra i with i mod K = f): adds a row for the
 // first set where spectrum i is recovered with table i mod K, so that its figures are held out
-// end to end (tools/bench/calibrated_cv.sh).
+// end to end (tools/bench/calibrated_cv.sh). --cache: invert through that RGB cache of the table
+// (its default refinement, as `invert --method cache` and a texture) instead of the fit.
 //
 // Sets (default): nist_skin_half_a.csv (NIST, odd-numbered subjects S001, S003, ... = "half A";
 // the even half is held back by whoever distributed the files), iset_hyspex_faces_cheek.csv,
@@ -30,6 +31,7 @@
 #include <cstdio>
 #include <cstring>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -90,12 +92,13 @@ MeasuredSpectra subset(const MeasuredSpectra& m, size_t k, size_t folds) {
 int main(int argc, char** argv) {
     std::string prior = "table";
     std::vector<std::string> cv_tables;
-    std::string table_path, data = std::string(SKINSPACE_SOURCE_DIR) + "/../shared/data/measured";
+    std::string table_path, cache_path, data = std::string(SKINSPACE_SOURCE_DIR) + "/../shared/data/measured";
     std::vector<std::string> files = {"nist_skin_half_a.csv", "iset_hyspex_faces_cheek.csv", "iset_vrhel_skin.csv"};
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         if (a == "--table" && i + 1 < argc) table_path = argv[++i];
         else if (a == "--data" && i + 1 < argc) data = argv[++i];
+        else if (a == "--cache" && i + 1 < argc) cache_path = argv[++i];
         else if (a == "--sets" && i + 1 < argc) {
             files.clear();
             std::stringstream ss(argv[++i]);
@@ -106,7 +109,7 @@ int main(int argc, char** argv) {
             for (std::string f; std::getline(ss, f, ',');) cv_tables.push_back(f);
         } else {
             std::fprintf(stderr, "usage: %s [--table T] [--data DIR] [--sets a.csv,b.csv] [--prior table|typical] "
-                                 "[--cv-tables t0.h5,...]\n", argv[0]);
+                                 "[--cv-tables t0.h5,...] [--cache FILE]\n", argv[0]);
             return 2;
         }
     }
@@ -115,13 +118,16 @@ int main(int argc, char** argv) {
         InverseOptions io;
         io.prior_source = parse_prior_source(prior);
         const InverseMap inverse(t.forward, io);
+        std::optional<RgbCache> cache;
+        if (!cache_path.empty()) cache = RgbCache::load(cache_path, *t.table, &inverse);
         const std::vector<double>& grid = t.table->wavelengths_nm;
         std::vector<MeasuredSet> sets;
         for (const std::string& f : files) sets.push_back(load_measured_set(data + "/" + f));
         // Baseline source: the first set (NIST half A by default).
         const MeasuredSpectra& base_src = sets.front().spectra;
         const MeanSpectrum base_mean = mean_measured_spectrum({&base_src}, {sets.front().label}, grid);
-        std::printf("table %s\nprior: %s\n", t.path.c_str(), describe_prior(*t.table, io.prior_source).c_str());
+        std::printf("table %s\nprior: %s\ninverse: %s\n", t.path.c_str(), describe_prior(*t.table, io.prior_source).c_str(),
+                    cache ? ("RGB cache " + cache_path + " (refine untrusted)").c_str() : "fit (FLANN + Levenberg-Marquardt)");
         std::printf("baseline: mean of %s (%zu spectra), scaled to each target's D65 Y; "
                     "leave-one-out on %s itself\n\n",
                     sets.front().label.c_str(), base_mean.spectra, sets.front().label.c_str());
@@ -129,7 +135,7 @@ int main(int argc, char** argv) {
                     "dE00_A");
         for (size_t k = 0; k < sets.size(); ++k) {
             const MeasuredSpectra& m = sets[k].spectra;
-            const RecoveredSet rec = recover_spectra(inverse, m);
+            const RecoveredSet rec = recover_spectra(inverse, m, cache ? &*cache : nullptr);
             std::vector<std::vector<double>> model(m.size()), base(m.size()), own(m.size());
             for (size_t s = 0; s < m.size(); ++s) {
                 model[s].resize(grid.size());
