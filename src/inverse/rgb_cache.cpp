@@ -23,6 +23,27 @@ CacheRefine parse_cache_refine(const std::string& name, const std::string& what)
 
 std::string cache_path_for(const std::string& table_path) { return table_path + ".cache"; }
 
+bool family_start(const FitVector corners[8], const bool valid[8], const float w[8], const FitVector& span,
+                  FitVector& start) {
+    int heaviest = -1;
+    for (int c = 0; c < 8; ++c)
+        if (valid[c] && (heaviest < 0 || w[c] > w[heaviest])) heaviest = c;
+    if (heaviest < 0) return false;
+    FitVector sum = FitVector::Zero();
+    double total = 0;
+    for (int c = 0; c < 8; ++c) {
+        if (!valid[c]) continue;
+        const double d = ((corners[c] - corners[heaviest]).cwiseAbs().cwiseQuotient(span)).maxCoeff();
+        if (!(d <= kFamilySpan)) continue;
+        sum += double(w[c]) * corners[c];
+        total += double(w[c]);
+    }
+    // The heaviest corner is always in (d = 0); with its weight 0 (a colour exactly on another
+    // corner's faces) the sum is empty: take that corner.
+    start = total > 0 ? FitVector(sum / total) : corners[heaviest];
+    return true;
+}
+
 void RgbCache::init_derived() {
     for (int k = 0; k < 3; ++k) {
         m_minf[k] = float(m_min[k]);
@@ -225,8 +246,18 @@ InverseResult RgbCache::invert(const InverseMap& inverse, const Eigen::Vector3d&
         r = inverse.invert_from(rgb, x0);
         if (InverseResult a = as_is(); a.residual_de00 < r.residual_de00) r = a;
     } else if (refine) {
-        r = inverse.invert_near(rgb, x0, kNearWeight);
-        // The interpolated start can sit between two solution basins (see the header) and the
+        FitVector corners[8], start = x0, span;
+        bool valid[8];
+        for (int c = 0; c < 8; ++c) {
+            const float* xc = &m_x[base * Slot::stride + m_corner[c]];
+            valid[c] = xc[Slot::valid] > 0;
+            for (int k = 0; k < kFitDims; ++k) corners[c][k] = double(xc[k]);
+        }
+        for (int d = 0; d < kParamCount; ++d) span[d] = forward.u_max(d) - forward.u_min(d);
+        span[kParamCount] = 1;
+        family_start(corners, valid, w, span, start);
+        r = inverse.invert_near(rgb, start, kNearWeight);
+        // The start can still sit between two solution basins (see the header) and the
         // fit then stalls on a poor match; retry from the nearest solved corner, then by the
         // full FLANN path, keeping the best match. Only the few colours above kRefineAboveDe00 pay.
         // Where every corner's fit is itself out of gamut, the colour lies off the gamut and the

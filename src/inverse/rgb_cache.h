@@ -37,7 +37,8 @@
 // `edge`); a colour outside the lattice, non-finite, with a channel <= 0 (or < 1e-30, > 1e30),
 // or in a cell with no solved corner is a miss. Refinement (CacheRefine) moves the interpolated
 // solution onto the exact family by the shortest step (InverseMap::invert_near, refine.h
-// nearest_fit; Tikhonov weight kNearWeight around the lookup): never, only in untrusted cells
+// nearest_fit; Tikhonov weight kNearWeight around the start: the lookup, over the corners in
+// the heaviest corner's family only, family_start): never, only in untrusted cells
 // (the CLI's default), or always. The lookup is continuous in the colour and so is that step;
 // the prior's own fit (invert_from) would pick the family's most probable member afresh, which
 // jumps between neighbouring colours (continuity_tool, full ranges p99 17.4 % -> 3.5 % of an
@@ -100,6 +101,25 @@ constexpr double kConsistencyPull = 0.5;
 constexpr double kConsistencyWeight = 0.03;
 // A move is kept if its fit's residual is within this of the point's prior fit (dE00).
 constexpr double kConsistencySlackDe00 = 0.01;
+
+// Family of the refit's start (family_start): corners further than this from the heaviest corner
+// on some axis (span units: warped parameter spans, ln o per unit) hold another member of the
+// colour's family of exact solutions (the lattice's two families: o ~ 0.07 with little melanin
+// against o ~ 0.6-1 with more) and are left out of the start. Chosen on continuity_tool
+// --seed-offset 1000, full ranges p99 / max: off 2.79 / 7.0 %, 0.1 2.33 / 40, 0.3 2.15 / 37,
+// 0.6 2.05 / 5.9, 0.75 1.97 / 5.9, 0.9 1.97 / 5.9, 1 2.17 / 5.9: the middle of the plateau.
+constexpr double kFamilySpan = 0.75;
+
+// The start of a lookup's refit in its cell (RgbCache::invert): the trilinear blend, over the
+// solved corners within kFamilySpan of the heaviest solved corner on every axis (|x_c - x_h| /
+// span), of their fit vectors, the weights renormalised. Where the corners hold one family
+// this is the lookup itself; where they hold two, a blend across both is far from either (the
+// worst continuity pair before: trilinear residual 2.2 dE00, refits from two colours 1e-3
+// apart 30 um apart in thickness), and a refit from it lands anywhere. The start then
+// switches family where the heaviest corner does: a jump there, in place of scatter over the
+// whole cell. valid[c]: corner c solved; w: the trilinear weights; false when none is solved.
+bool family_start(const FitVector corners[8], const bool valid[8], const float w[8], const FitVector& span,
+                  FitVector& start);
 
 // "<table_path>.cache"
 std::string cache_path_for(const std::string& table_path);

@@ -49,6 +49,58 @@ std::vector<double> closure(CacheRefine refine, int tones, uint64_t seed, bool f
     return de;
 }
 
+// family_start: the refit's start is the blend of the heaviest corner's family only.
+TEST(RgbCache, RefitStartsFromTheHeaviestCornersFamily) {
+    FitVector span;
+    span << 1, 1, 1, 1, 10, 1;
+    FitVector a, b;
+    a << 0.3, 0.1, 0.3, 0.15, 3.0, -2.6;  // o ~ 0.07, little melanin
+    b = a;
+    b[0] = 0.7;                             // more melanin,
+    b[kParamCount] = -0.5;                  // o ~ 0.6: another member, > kFamilySpan away
+    FitVector corners[8];
+    bool valid[8];
+    std::mt19937_64 rng(5);
+    std::uniform_real_distribution<double> jitter(-0.05, 0.05);
+    for (int c = 0; c < 8; ++c) {
+        corners[c] = c < 5 ? a : b;
+        for (int k = 0; k < kFitDims; ++k) corners[c][k] += jitter(rng) * span[k];
+        valid[c] = true;
+    }
+    auto blend = [&](const float w[8], int lo, int hi) {
+        FitVector s = FitVector::Zero();
+        double t = 0;
+        for (int c = lo; c < hi; ++c)
+            if (valid[c]) {
+                s += double(w[c]) * corners[c];
+                t += double(w[c]);
+            }
+        return FitVector(s / t);
+    };
+    constexpr double kTol = 1e-12;
+    FitVector start;
+    // The heaviest corner (7) in family b: a's corners are left out, whatever their weights.
+    const float wb[8] = {0.1f, 0.1f, 0.1f, 0.05f, 0.05f, 0.15f, 0.15f, 0.3f};
+    ASSERT_TRUE(family_start(corners, valid, wb, span, start));
+    EXPECT_LT((start - blend(wb, 5, 8)).cwiseAbs().maxCoeff(), kTol);
+    // The heaviest (0) in a: b's are left out.
+    const float wa[8] = {0.3f, 0.1f, 0.1f, 0.05f, 0.05f, 0.15f, 0.15f, 0.1f};
+    ASSERT_TRUE(family_start(corners, valid, wa, span, start));
+    EXPECT_LT((start - blend(wa, 0, 5)).cwiseAbs().maxCoeff(), kTol);
+    // An unsolved corner is neither the heaviest nor in the blend.
+    valid[0] = false;
+    ASSERT_TRUE(family_start(corners, valid, wa, span, start));
+    EXPECT_LT((start - blend(wa, 5, 8)).cwiseAbs().maxCoeff(), kTol) << "the heaviest solved corner is 5 (family b)";
+    // One family: the start is the trilinear lookup itself.
+    valid[0] = true;
+    for (int c = 5; c < 8; ++c) corners[c] += a - b;
+    ASSERT_TRUE(family_start(corners, valid, wb, span, start));
+    EXPECT_LT((start - blend(wb, 0, 8)).cwiseAbs().maxCoeff(), kTol);
+    // No solved corner: no start.
+    std::fill(valid, valid + 8, false);
+    EXPECT_FALSE(family_start(corners, valid, wb, span, start));
+}
+
 // The lattice points of a cache as linear sRGB, but its outer faces (there a float lookup can
 // round outside the lattice).
 std::vector<Eigen::Vector3d> inner_lattice_points(const RgbCache& c) {
