@@ -173,7 +173,7 @@ public:
     InverseResult invert_from(const Eigen::Vector3d& rgb_linear, const FitVector& x0) const;
     // Fit only: the exact solution nearest x0 (refine.h nearest_fit, Tikhonov weight
     // near_weight around x0 in place of the prior; the box from options().prior); the RGB
-    // cache's refit of its lookup.
+    // cache's refit of its lookup (from rgb_cache.h family_start).
     InverseResult invert_near(const Eigen::Vector3d& rgb_linear, const FitVector& x0, double near_weight) const;
     // rgb: n x 3 linear sRGB, row-major.
     void invert_batch(const float* rgb, size_t n, InverseResult* out) const;

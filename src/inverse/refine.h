@@ -105,7 +105,7 @@ FitResult refine_fit(const ForwardMap& forward, const Eigen::Vector3d& lab_targe
 //     |Lab(o * XYZ(u)) - Lab_target|^2 + weight * sum_d ((x_d - x0_d) / span_d)^2
 // over the same box, unstaged, with no prior centre and no typical-skin wall: a Tikhonov term
 // around x0 instead of the prior. Where x0 is a continuous function of the colour (the cache's
-// trilinear lookup) so is this fit, wherever the colour term is locally convex around the
+// start, rgb_cache.h family_start, within one family of corners) so is this fit, wherever the colour term is locally convex around the
 // family: it moves x0 onto the family by the shortest (span-scaled) step, where the prior fit
 // picks the family's most probable member, which can jump between neighbouring colours (two
 // members of near-equal cost). weight: dE^2 per span^2 (per unit ln o); at colour slopes of

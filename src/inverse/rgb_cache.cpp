@@ -255,7 +255,7 @@ InverseResult RgbCache::invert(const InverseMap& inverse, const Eigen::Vector3d&
         }
         for (int d = 0; d < kParamCount; ++d) span[d] = forward.u_max(d) - forward.u_min(d);
         span[kParamCount] = 1;
-        family_start(corners, valid, w, span, start);
+        family_start(corners, valid, w, span, start);  // true: interpolate() found a solved corner
         r = inverse.invert_near(rgb, start, kNearWeight);
         // The start can still sit between two solution basins (see the header) and the
         // fit then stalls on a poor match; retry from the nearest solved corner, then by the

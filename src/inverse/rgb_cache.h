@@ -39,12 +39,15 @@
 // solution onto the exact family by the shortest step (InverseMap::invert_near, refine.h
 // nearest_fit; Tikhonov weight kNearWeight around the start: the lookup, over the corners in
 // the heaviest corner's family only, family_start): never, only in untrusted cells
-// (the CLI's default), or always. The lookup is continuous in the colour and so is that step;
-// the prior's own fit (invert_from) would pick the family's most probable member afresh, which
-// jumps between neighbouring colours (continuity_tool, full ranges p99 17.4 % -> 3.5 % of an
-// axis span). The lattice points themselves are the prior's fits. Measured closure of each
-// mode: the issue 4 closing note, tools/bench/cache_closure_tool, continuity_tool,
-// tests/inverse/rgb_cache_test.cpp.
+// (the CLI's default), or always. The lookup is continuous in the colour, and so is the start
+// and the step from it except where the heaviest corner changes family (there the start
+// switches: a jump on that surface in place of scatter over the cell); the prior's own fit
+// (invert_from) would pick the family's most probable member afresh, which jumps between
+// neighbouring colours. continuity_tool, full ranges p99 of the largest axis change: prior's
+// refit 17.4 %, nearest fit 3.52, + consistency passes 3.03, + family start 2.61 (max 62.9 at
+// a switch). The lattice points are the prior's fits where their cells are trusted, moved by
+// the consistency passes elsewhere. Measured closure of each mode: the issue 4 closing note,
+// tools/bench/cache_closure_tool, continuity_tool, tests/inverse/rgb_cache_test.cpp.
 //
 // File (`<table>.cache` by default, cache_path_for()): little-endian binary, magic "SKRGBCCH",
 // format version, sizes of the stored types, the lattice, the identity of the table it was
@@ -82,18 +85,20 @@ constexpr int kRgbCacheFormatVersion = 3;
 // (~0.003 on the test table). The one owner of the threshold.
 constexpr double kRefineAboveDe00 = 0.1;
 // Tikhonov weight of the refit of a lookup (refine.h nearest_fit), dE^2 per span^2 (the
-// prior's per-axis weight, centred on the lookup instead of the typical skin): the refit moves
-// the interpolated solution onto the exact family by a short step, so it stays nearly as
-// continuous as the lookup (issue 13). Chosen on continuity_tool --seed-offset 1000 (tuning
+// prior's per-axis weight, centred on the refit's start instead of the typical skin): the refit
+// moves the start (family_start) onto the exact family by a short step, so it stays nearly as
+// continuous as the start (issue 13). Chosen on continuity_tool --seed-offset 1000 (tuning
 // colours, not the reported ones), full ranges p99 of the largest axis change: 0.03 -> 5.2 %,
 // 0.1 -> 3.7, 0.3 -> 3.5, 1 -> 3.2, with closure p99 0.093 up to 0.096 at 1 (refits then end
-// above kRefineAboveDe00 more often and take the retries, which jump).
+// above kRefineAboveDe00 more often and take the retries, which jump); measured before the
+// consistency passes and the family start, not re-tuned since.
 constexpr double kNearWeight = 0.3;
 // Consistency passes (RgbCache::consistency): the start of a free point's refit is
 // (1 - pull) x its own prior fit + pull x the mean of its neighbours (0.5: equal weight, the
 // stated rule; continuity_tool --seed-offset 1000, full ranges p99: pull 0 -> 3.51 %, 0.5 ->
 // 2.78, 0.65 -> 2.66, 0.8 -> 2.43, 1 -> 1.30, while the measured skin read through the cache
-// drifts from the prior's choice: Vrhel dE00 under A 0.329 -> 0.386, 0.413, 0.471, 0.633).
+// drifts from the prior's choice: Vrhel dE00 under A 0.329 -> 0.386, 0.413, 0.471, 0.633, every
+// colour of an untrusted cell refined; shipped, through the CLI's path: 0.378).
 constexpr double kConsistencyPull = 0.5;
 // Tikhonov weight of that refit (nearest_fit, dE^2 per span^2): lower than kNearWeight, so the
 // lattice points close (tuning seeds, un-anchored pull 1: 0.3 and 10 passes p99 3.45 %, 0.03 and
@@ -193,7 +198,8 @@ public:
     // hit (as lookup_uncertainty; NaN on a miss).
     void lookup_batch(const float* rgb, size_t n, CacheSample* out, float* uncertainty = nullptr) const;
 
-    // A full InverseResult: interpolated start, optional refinement (inverse.invert_near),
+    // A full InverseResult: interpolated lookup, optional refinement (inverse.invert_near from
+    // family_start),
     // true residual through the forward map, uncertainties interpolated from the lattice.
     // A valid colour (finite, every channel > 0) outside the lattice is off the gamut (the
     // lattice holds every colour the model makes, padded), or darker than o_min times it, where
@@ -244,6 +250,8 @@ private:
     Eigen::Vector3d point_rgb(size_t point) const;
     void continuation(const InverseMap& inverse, const std::vector<size_t>& todo, const RgbCacheOptions& opt);
     void check_cells(const InverseMap& inverse, const RgbCacheOptions& opt);
+    // Runs check_cells() itself to find the untrusted cells, then clears every trusted flag:
+    // the caller runs check_cells() again on the moved lattice (build()).
     void consistency(const InverseMap& inverse, const std::vector<size_t>& todo, const RgbCacheOptions& opt);
 
     int m_n = 0;

@@ -9,6 +9,7 @@
 #include "color/srgb.h"
 #include "core/csv_table.h"
 #include "core/format.h"
+#include "inverse/cache_batch.h"
 #include "inverse/maps_csv.h"
 #include "report/spectral_metrics.h"
 
@@ -76,7 +77,7 @@ RecoveredSet recover_spectra(const InverseMap& inverse, const MeasuredSpectra& m
         for (int k = 0; k < 3; ++k) rgb[3 * s + size_t(k)] = float(c[k]);
     }
     r.inverse.resize(n);
-    if (cache) cache->invert_batch(inverse, rgb.data(), n, r.inverse.data(), CacheRefine::untrusted);
+    if (cache) invert_with_cache(inverse, *cache, CacheRefine::untrusted, rgb.data(), n, r.inverse.data());
     else inverse.invert_batch(rgb.data(), n, r.inverse.data());
     const ForwardMap& fwd = inverse.forward();
     const size_t w = fwd.table().wavelengths();

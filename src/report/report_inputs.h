@@ -28,7 +28,6 @@
 #include "color/spectra_csv.h"
 #include "forward/forward_map.h"
 #include "inverse/inverse_map.h"
-#include "inverse/rgb_cache.h"
 
 namespace skinspace {
 
@@ -58,6 +57,8 @@ ReportTable make_report_table(std::shared_ptr<const SkinTable> table, const std:
 void for_each_node_block(const SkinTable& table, size_t block_nodes,
                          const std::function<void(size_t, size_t, const float*)>& fn);
 
+class RgbCache;  // inverse/rgb_cache.h
+
 struct RecoveredSet {
     Eigen::MatrixX3d xyz_d65;                  // measured colour, n x 3
     std::vector<InverseResult> inverse;        // parameters, occlusion, residual per spectrum
@@ -65,8 +66,8 @@ struct RecoveredSet {
 };
 
 // RGB (D65 XYZ of each spectrum -> linear sRGB) -> inverse -> o * R(p). With `cache`, the
-// inverse is the RGB cache's path with its default refinement (RgbCache::invert, untrusted:
-// what `invert --method cache` and a texture get), else `inverse` itself (the fit).
+// inverse is the RGB cache's path with its default refinement (cache_batch.h invert_with_cache,
+// untrusted: what `invert --method cache` and a texture get), else `inverse` itself (the fit).
 RecoveredSet recover_spectra(const InverseMap& inverse, const MeasuredSpectra& measured,
                              const RgbCache* cache = nullptr);
 

@@ -36,6 +36,7 @@ struct Fixture {
         RgbCacheOptions o;
         o.resolution = 16;
         o.continuation_passes = 0;
+        o.consistency_passes = 0;  // the pipeline's plumbing, not the lattice, is under test here
         return std::make_shared<const RgbCache>(RgbCache::build(inverse, o));
     }();
     const RgbCache& cache = *cache_ptr;

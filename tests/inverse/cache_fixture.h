@@ -20,6 +20,9 @@ inline const RgbCache& test_cache() {
         RgbCacheOptions o;
         o.resolution = kTestCacheResolution;
         o.continuation_passes = 1;  // keeps the default suite fast; the refined path needs none
+        // The consistency passes as shipped (default), so that the cache tests read the
+        // lattice the CLI builds (~half the build's time at 24^3).
+        o.consistency_passes = RgbCacheOptions{}.consistency_passes;
         return RgbCache::build(test_inverse(), o);
     }();
     return c;

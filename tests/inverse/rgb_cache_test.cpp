@@ -16,6 +16,7 @@
 #include "color/srgb.h"
 #include "core/checksum.h"
 #include "inverse/cache_fixture.h"
+#include "support/temp_dir.h"
 
 namespace skinspace {
 namespace {
@@ -117,26 +118,37 @@ std::vector<Eigen::Vector3d> inner_lattice_points(const RgbCache& c) {
 }
 
 // Issue 13: the consistency passes move the corners of untrusted cells towards their
-// neighbours on the family of exact solutions. Checked independently of the build's own
-// bookkeeping: each lattice point's stored solution, read back by a lookup at the point and
-// coloured by the forward map, matches the point's colour within kConsistencySlackDe00 of the
-// same point without the passes (plus the float storage of the lattice, kFloatDe00); the share
-// of cells trusted without refinement (read at the cells' centres) does not fall; and the
-// build is the same on 1 and 2 threads (bytes of the saved file).
-TEST(RgbCache, ConsistencyPassesKeepClosureAndTrustMoreCells) {
-    constexpr double kFloatDe00 = 2e-3;  // u, ln o stored as float (~1e-7 relative) through the forward map's slopes
+// neighbours on the family of exact solutions. Each lattice point's stored solution, read back by
+// a lookup at the point and coloured by the forward map here (not the build's stored residual),
+// matches the point's colour within kConsistencySlackDe00 of the same point without the passes,
+// plus the float storage of both lattices; the cells the build trusts (its own check, read at
+// the cells' centres) do not become fewer; and the build is the same on 1 and 2 threads (bytes
+// of the saved file).
+TEST(RgbCache, ConsistencyPassesKeepClosureAndDoNotLoseTrustedCells) {
+    // u and ln o stored as float: ~6e-8 relative on values up to ~20 (thickness in warped
+    // units), through colour slopes of up to ~1e3 dE per unit near black: ~1e-3 dE00 for each
+    // of the two lattices read; 2e-3 bounds both.
+    constexpr double kFloatDe00 = 2e-3;
     RgbCacheOptions o;
     o.resolution = 16;
     o.continuation_passes = 1;
     o.consistency_passes = 0;
     const RgbCache plain = RgbCache::build(inverse(), o);
     o.consistency_passes = 4;
+    const int threads = omp_get_max_threads();
+    omp_set_num_threads(2);
     const RgbCache consistent = RgbCache::build(inverse(), o);
+    omp_set_num_threads(1);
+    const RgbCache consistent_1 = RgbCache::build(inverse(), o);
+    omp_set_num_threads(threads);
     const ForwardMap& f = inverse().forward();
     auto residual = [&](const RgbCache& c, const Eigen::Vector3d& rgb) {
         const float q[3] = {float(rgb[0]), float(rgb[1]), float(rgb[2])};
         FitVector x;
-        EXPECT_TRUE(c.lookup(q, x));
+        if (!c.lookup(q, x)) {
+            ADD_FAILURE() << "an inner lattice point missed: rgb " << rgb.transpose();
+            return double(INFINITY);
+        }
         WarpedParams u;
         for (int d = 0; d < kParamCount; ++d) u[d] = x[d];
         const Eigen::Vector3d target = xyz_to_lab(linear_srgb_to_xyz(rgb), f.white_xyz());
@@ -167,20 +179,13 @@ TEST(RgbCache, ConsistencyPassesKeepClosureAndTrustMoreCells) {
     };
     EXPECT_GE(trusted_cells(consistent), trusted_cells(plain));
 
-    const std::string dir = ::testing::TempDir();
-    const std::string p1 = dir + "/consistency_1.cache", p2 = dir + "/consistency_2.cache";
-    const int threads = omp_get_max_threads();
-    omp_set_num_threads(1);
-    RgbCache::build(inverse(), o).save(p1);
-    omp_set_num_threads(2);
-    RgbCache::build(inverse(), o).save(p2);
-    omp_set_num_threads(threads);
-    std::ifstream a(p1, std::ios::binary), b(p2, std::ios::binary);
+    testing::TempDir dir;
+    consistent.save(dir.file("2.cache"));
+    consistent_1.save(dir.file("1.cache"));
+    std::ifstream a(dir.file("1.cache"), std::ios::binary), b(dir.file("2.cache"), std::ios::binary);
     const std::string ba((std::istreambuf_iterator<char>(a)), {}), bb((std::istreambuf_iterator<char>(b)), {});
     EXPECT_FALSE(ba.empty());
     EXPECT_TRUE(ba == bb) << "the build depends on the thread count";
-    std::filesystem::remove(p1);
-    std::filesystem::remove(p2);
 }
 
 // Issue 13: every lattice point is solved (off the gamut with its projection), so no colour

@@ -21,8 +21,9 @@
 // any inverse that matches both colours exactly must make, to first order; the change over the
 // pairs whose floor is within the 3 % target (where the solution family allows continuity);
 // and the closure (fit residual) of the unperturbed colours.
-// --seed-offset: adds K to every seed, a second set of colours for tuning (kNearWeight was
-// chosen on K = 1000; the figures reported are K = 0).
+// --seed-offset: adds K to every seed, a second set of colours for tuning (kNearWeight,
+// kConsistencyPull, kConsistencyWeight and kFamilySpan (rgb_cache.h) were chosen on K = 1000;
+// the figures reported are K = 0).
 #include <algorithm>
 #include <array>
 #include <cmath>

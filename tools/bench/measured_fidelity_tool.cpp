@@ -11,7 +11,8 @@
 // skin prior fitted without the first set's spectra i with i mod K = f): adds a row for the
 // first set where spectrum i is recovered with table i mod K, so that its figures are held out
 // end to end (tools/bench/calibrated_cv.sh). --cache: invert through that RGB cache of the table
-// (its default refinement, as `invert --method cache` and a texture) instead of the fit.
+// (its default refinement, as `invert --method cache` and a texture) instead of the fit; the
+// CV row stays on the fit (its fold tables have no caches).
 //
 // Sets (default): nist_skin_half_a.csv (NIST, odd-numbered subjects S001, S003, ... = "half A";
 // the even half is held back by whoever distributed the files), iset_hyspex_faces_cheek.csv,
@@ -40,6 +41,7 @@
 #include "color/cielab.h"
 #include "color/color_matcher.h"
 #include "core/paths.h"
+#include "inverse/rgb_cache.h"
 #include "report/measured_baseline.h"
 #include "report/report_inputs.h"
 #include "report/spectral_metrics.h"
